@@ -1,0 +1,3 @@
+"""pushlab: a laboratory for humanoid push recovery."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,42 @@
+"""The small interface every balance strategy implements.
+
+A strategy sees the simulation state through :class:`pushlab.sim.state.SimState` and
+returns joint torques [N*m] in :data:`pushlab.model.names.JOINT_NAMES` order. It never
+sees the push: the trial loop only tells it when the reaction may start (``activate``,
+called once at the end of the sensory latency, paper Section VI).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from pushlab.sim.state import SimState
+
+
+class Strategy(Protocol):
+    """A balance controller: ``reset`` once, ``activate`` at the end of latency, then ``torques``."""
+
+    name: str
+    in_place: bool
+    """True for strategies whose success requires both feet to stay put."""
+
+    @property
+    def phase(self) -> str:
+        """The controller's current phase, logged per step (e.g. ``stance``, ``yield``)."""
+        ...
+
+    def reset(self, state: SimState) -> None:
+        """Called once on the settled quiescent state, before the push."""
+
+    def activate(self, state: SimState) -> None:
+        """Called once when the reaction may start (push end + latency)."""
+
+    def torques(self, state: SimState) -> np.ndarray:
+        """Joint torques [N*m] for the current state, JOINT_NAMES order."""
+        ...
+
+    def events(self) -> list[tuple[str, dict]]:
+        """Events since the last call (name, data); the trial loop timestamps them."""
+        ...

@@ -1,0 +1,27 @@
+"""Strategy names to constructors; the CLI and the campaign engine resolve names here."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from pushlab.control.base import Strategy
+from pushlab.control.stance import PassiveController, StanceController
+
+StrategyFactory = Callable[..., Strategy]
+"""Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""
+
+STRATEGIES: dict[str, StrategyFactory] = {
+    "none": lambda q_stance, **_: PassiveController(),
+    "stance": StanceController,
+}
+
+
+def make_strategy(name: str, q_stance: np.ndarray, **options: object) -> Strategy:
+    """A fresh strategy by name; raises ``KeyError`` naming the unknown strategy."""
+    try:
+        factory = STRATEGIES[name]
+    except KeyError:
+        raise KeyError(f"unknown strategy {name!r} (known: {', '.join(STRATEGIES)})") from None
+    return factory(q_stance, **options)

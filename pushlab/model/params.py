@@ -1,0 +1,59 @@
+"""The parameter dataclass the humanoid is built from, and its named variants."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+
+@dataclass(frozen=True)
+class HumanoidParams:
+    """Everything the builder needs; variants are copies with a few fields changed.
+
+    ``limb_mass_scale`` multiplies the mass (and so the inertia) of every arm and leg
+    segment; ``length_scale`` multiplies the length of named segments (e.g. ``shank``).
+    """
+
+    stature_m: float = 1.77
+    mass_kg: float = 75.0
+    ankle_height_m: float = 0.075
+    hip_half_width_m: float = 0.09
+    shoulder_half_width_m: float = 0.19
+    stance_half_width_m: float = 0.14
+    """Half the distance between the foot centres in the quiescent stance (shoulder width)."""
+    foot_width_m: float = 0.10
+    stance_crouch_rad: float = 0.06
+    """Hip flexion of the quiescent stance; the knee bends twice as much, the ankle dorsiflexes."""
+    friction: float = 0.9
+    timestep_s: float = 0.001
+    armature_kgm2: float = 0.02
+    joint_damping_nms: float = 1.0
+    limb_mass_scale: float = 1.0
+    length_scale: dict[str, float] = field(default_factory=dict)
+
+
+VARIANTS: dict[str, HumanoidParams] = {
+    "nominal": HumanoidParams(),
+    "limb-mass-95": HumanoidParams(limb_mass_scale=0.95),
+    "limb-mass-90": HumanoidParams(limb_mass_scale=0.90),
+    "shank-106": HumanoidParams(length_scale={"shank": 1.06}),
+}
+"""Named model variants (paper Section VI robustness tests)."""
+
+VARIANT_DOCS: dict[str, str] = {
+    "nominal": "de Leva male, 1.77 m, 75 kg",
+    "limb-mass-95": "every limb segment 5 % lighter",
+    "limb-mass-90": "every limb segment 10 % lighter",
+    "shank-106": "shanks 6 % longer",
+}
+
+
+def variant_params(name: str) -> HumanoidParams:
+    """The parameters of a named variant; raises ``KeyError`` naming the unknown variant."""
+    try:
+        return VARIANTS[name]
+    except KeyError:
+        known = ", ".join(VARIANTS)
+        raise KeyError(f"unknown variant {name!r} (known: {known})") from None
+
+

@@ -1,0 +1,196 @@
+"""The finished record of one trial: every physics step's state, contacts and events.
+
+Loggers and exporters read only an :class:`Episode` (and its :class:`Outcome`); they
+never touch the simulator. Arrays are indexed by physics step; floor contacts are stored
+flat with the step they belong to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from pushlab.sim import queries as Q
+from pushlab.sim.index import ModelIndex
+
+
+@dataclass(frozen=True)
+class ModelInfo:
+    """What a reader needs to interpret an Episode without the model."""
+
+    body_names: tuple[str, ...]
+    geom_names: tuple[str, ...]
+    joint_names: tuple[str, ...]
+    foot_geoms: tuple[tuple[int, ...], tuple[int, ...]]
+    foot_bodies: tuple[int, int]
+    pelvis_body: int
+    thorax_body: int
+    total_mass_kg: float
+    gravity_mps2: float
+    standing_pelvis_z_m: float
+    timestep_s: float
+
+    @staticmethod
+    def of(model: mujoco.MjModel, ix: ModelIndex, standing_pelvis_z_m: float) -> ModelInfo:
+        return ModelInfo(
+            body_names=tuple(model.body(i).name for i in range(model.nbody)),
+            geom_names=tuple(model.geom(i).name for i in range(model.ngeom)),
+            joint_names=tuple(model.joint(i).name for i in range(model.njnt)),
+            foot_geoms=(tuple(map(int, ix.foot_geoms[0])), tuple(map(int, ix.foot_geoms[1]))),
+            foot_bodies=(int(ix.foot_body[0]), int(ix.foot_body[1])),
+            pelvis_body=int(ix.pelvis_body),
+            thorax_body=int(ix.thorax_body),
+            total_mass_kg=ix.total_mass_kg,
+            gravity_mps2=ix.gravity_mps2,
+            standing_pelvis_z_m=standing_pelvis_z_m,
+            timestep_s=float(model.opt.timestep),
+        )
+
+    def foot_side_of_geom(self, geom_ids: np.ndarray) -> np.ndarray:
+        """Per geom id: 0 left foot, 1 right foot, -1 not a foot."""
+        out = np.full(len(geom_ids), -1)
+        out[np.isin(geom_ids, self.foot_geoms[0])] = 0
+        out[np.isin(geom_ids, self.foot_geoms[1])] = 1
+        return out
+
+
+@dataclass
+class Episode:
+    """All recorded steps of one trial (step k is the state at ``time_s[k]``)."""
+
+    info: ModelInfo
+    time_s: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    ctrl: np.ndarray
+    xpos: np.ndarray
+    xquat: np.ndarray
+    com_m: np.ndarray
+    com_vel_mps: np.ndarray
+    push_force_n: np.ndarray
+    push_wrench: np.ndarray
+    """World wrench applied to the thorax (force, torque), for exact replay."""
+    phase_id: np.ndarray
+    phases: list[str]
+    contact_step: np.ndarray
+    contact_geom: np.ndarray
+    contact_pos_m: np.ndarray
+    contact_force_n: np.ndarray
+    events: list[tuple[float, str, dict]]
+    unstable: bool
+    initial_state: np.ndarray
+    """``mjSTATE_INTEGRATION`` state at step 0, for replay."""
+    spec: dict = field(default_factory=dict)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.time_s)
+
+    @property
+    def pelvis_z_m(self) -> np.ndarray:
+        return self.xpos[:, self.info.pelvis_body, 2]
+
+    @property
+    def torso_up_z(self) -> np.ndarray:
+        """cos of the thorax tilt from vertical, from its quaternion (w, x, y, z)."""
+        return torso_up_z_from_quat(self.xquat[:, self.info.thorax_body])
+
+    @property
+    def foot_pos_m(self) -> np.ndarray:
+        """(T, 2, 3) world positions of the left and right foot bodies."""
+        return self.xpos[:, list(self.info.foot_bodies)]
+
+    def contacts_at(self, step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(geom ids, positions, normal forces) of the floor contacts at ``step``."""
+        lo, hi = np.searchsorted(self.contact_step, [step, step + 1])
+        return self.contact_geom[lo:hi], self.contact_pos_m[lo:hi], self.contact_force_n[lo:hi]
+
+    def cop_m(self) -> np.ndarray:
+        """(T, 3) centre of pressure per step (NaN when unloaded)."""
+        out = np.full((self.n_steps, 3), np.nan)
+        for k in range(self.n_steps):
+            _, pos, f = self.contacts_at(k)
+            out[k] = Q.center_of_pressure(pos, f)
+        return out
+
+    def capture_point_m(self) -> np.ndarray:
+        """(T, 3) instantaneous capture point per step."""
+        omega = np.sqrt(self.info.gravity_mps2 / np.maximum(self.com_m[:, 2], 1e-6))
+        cp = self.com_m + self.com_vel_mps / omega[:, None]
+        cp[:, 2] = 0.0
+        return cp
+
+
+def torso_up_z_from_quat(quat_wxyz: np.ndarray) -> np.ndarray:
+    """z component of a body's up axis from its wxyz quaternion(s): 1 - 2 (x² + y²)."""
+    q = np.asarray(quat_wxyz)
+    return 1.0 - 2.0 * (q[..., 1] ** 2 + q[..., 2] ** 2)
+
+
+class Recorder:
+    """Fills an Episode step by step with preallocated arrays (cheap in the loop)."""
+
+    def __init__(self, model: mujoco.MjModel, n_steps: int) -> None:
+        self.n = n_steps
+        self.k = 0
+        self.time_s = np.zeros(n_steps)
+        self.qpos = np.zeros((n_steps, model.nq))
+        self.qvel = np.zeros((n_steps, model.nv))
+        self.ctrl = np.zeros((n_steps, model.nu))
+        self.xpos = np.zeros((n_steps, model.nbody, 3))
+        self.xquat = np.zeros((n_steps, model.nbody, 4))
+        self.com = np.zeros((n_steps, 3))
+        self.com_vel = np.zeros((n_steps, 3))
+        self.push_force = np.zeros((n_steps, 3))
+        self.push_wrench = np.zeros((n_steps, 6))
+        self.phase_id = np.zeros(n_steps, dtype=np.int16)
+        self.phases: list[str] = []
+        self._contacts: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
+        self.events: list[tuple[float, str, dict]] = []
+
+    def state(self, data: mujoco.MjData, com: np.ndarray, com_vel: np.ndarray,
+              push_force: np.ndarray, wrench: np.ndarray, phase: str) -> None:
+        """Record the pre-integration state of the current step."""
+        k = self.k
+        self.time_s[k] = data.time
+        self.qpos[k] = data.qpos
+        self.qvel[k] = data.qvel
+        self.ctrl[k] = data.ctrl
+        self.xpos[k] = data.xpos
+        self.xquat[k] = data.xquat
+        self.com[k] = com
+        self.com_vel[k] = com_vel
+        self.push_force[k] = push_force
+        self.push_wrench[k] = wrench
+        if phase not in self.phases:
+            self.phases.append(phase)
+        self.phase_id[k] = self.phases.index(phase)
+
+    def contacts(self, geoms: np.ndarray, pos: np.ndarray, force: np.ndarray) -> None:
+        """Record this step's solved floor contacts, then advance to the next step."""
+        if len(geoms):
+            self._contacts.append((self.k, geoms, pos, force))
+        self.k += 1
+
+    def event(self, time_s: float, name: str, data: dict) -> None:
+        self.events.append((time_s, name, data))
+
+    def finish(self, info: ModelInfo, unstable: bool, initial_state: np.ndarray,
+               spec: dict) -> Episode:
+        """Trim to the steps taken and freeze into an Episode."""
+        n = self.k
+        if self._contacts:
+            steps = np.concatenate([np.full(len(g), k) for k, g, _, _ in self._contacts])
+            geoms = np.concatenate([g for _, g, _, _ in self._contacts])
+            pos = np.concatenate([p for _, _, p, _ in self._contacts])
+            force = np.concatenate([f for _, _, _, f in self._contacts])
+        else:
+            steps, geoms, pos, force = (np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)),
+                                        np.zeros(0))
+        return Episode(info, self.time_s[:n], self.qpos[:n], self.qvel[:n], self.ctrl[:n],
+                       self.xpos[:n], self.xquat[:n], self.com[:n], self.com_vel[:n],
+                       self.push_force[:n], self.push_wrench[:n], self.phase_id[:n],
+                       self.phases, steps, geoms, pos, force, self.events, unstable,
+                       initial_state, spec)

@@ -1,0 +1,82 @@
+"""Push primitives (DESIGN.md push protocol): a force pulse at the chest, a velocity kick."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+from pushlab.sim.index import ModelIndex
+
+PushKind = Literal["force", "kick"]
+
+
+@dataclass(frozen=True)
+class PushSpec:
+    """A horizontal push. ``direction_deg`` is where the force points, CCW from +x.
+
+    ``force`` applies ``force_n`` at the chest site for ``duration_s``; ``kick`` adds the
+    same impulse at once as a uniform velocity change ΔP / M of the whole body (a
+    mass-independent push model). ``start_s`` is trial time.
+    """
+
+    direction_deg: float
+    force_n: float
+    duration_s: float = 0.2
+    start_s: float = 0.2
+    kind: PushKind = "force"
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.direction_deg):
+            raise ValueError(f"direction_deg must be finite, got {self.direction_deg}")
+        if not (math.isfinite(self.force_n) and self.force_n >= 0):
+            raise ValueError(f"force_n must be >= 0, got {self.force_n}")
+        if not (math.isfinite(self.duration_s) and self.duration_s > 0):
+            raise ValueError(f"duration_s must be > 0, got {self.duration_s}")
+        if self.kind not in ("force", "kick"):
+            raise ValueError(f"push kind must be 'force' or 'kick', got {self.kind!r}")
+
+    @property
+    def impulse_kgms(self) -> float:
+        """ΔP = force · duration [kg m/s]."""
+        return self.force_n * self.duration_s
+
+    @property
+    def end_s(self) -> float:
+        return self.start_s + self.duration_s
+
+    @property
+    def unit(self) -> np.ndarray:
+        """Horizontal unit vector of the force."""
+        a = math.radians(self.direction_deg)
+        return np.array([math.cos(a), math.sin(a), 0.0])
+
+    def mirrored(self) -> PushSpec:
+        """The same push reflected through the sagittal plane (y -> -y)."""
+        return PushSpec(-self.direction_deg, self.force_n, self.duration_s, self.start_s,
+                        self.kind)
+
+
+def apply_push(push: PushSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex,
+               step_start_s: float, dt_s: float) -> np.ndarray:
+    """Set this step's push on ``data`` and return the chest force [N] (zeros when off).
+
+    A force pulse is the world wrench at the thorax CoM equivalent to the force at the
+    chest site: f and (p_site - p_com) × f (FIELD-NOTES). A kick changes the root's
+    linear velocity once, at the step containing ``start_s``.
+    """
+    data.xfrc_applied[ix.thorax_body] = 0.0
+    if push.kind == "kick":
+        if step_start_s <= push.start_s < step_start_s + dt_s:
+            data.qvel[0:3] += push.unit * push.impulse_kgms / ix.total_mass_kg
+        return np.zeros(3)
+    if not (push.start_s <= step_start_s + 0.5 * dt_s < push.end_s):
+        return np.zeros(3)
+    force = push.force_n * push.unit
+    lever = data.site_xpos[ix.chest_site] - data.xipos[ix.thorax_body]
+    data.xfrc_applied[ix.thorax_body, :3] = force
+    data.xfrc_applied[ix.thorax_body, 3:] = np.cross(lever, force)
+    return force

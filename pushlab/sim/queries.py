@@ -1,0 +1,108 @@
+"""Named physics queries on a MuJoCo state: CoM, CoP, support polygon, capture point.
+
+All positions are world frame [m], Z up. Every function reads ``data`` after
+``mj_step1``/``mj_forward`` (kinematics, ``subtree_com``) and, for contact forces, after
+the constraint solve of that state.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from pushlab.sim.index import ModelIndex
+
+CONTACT_FORCE_THRESHOLD_N = 1.0
+"""Normal force above which a contact point counts toward the support polygon."""
+
+
+def com_position(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
+    """Whole-body centre of mass [m]: ``subtree_com`` of the root body."""
+    return data.subtree_com[ix.pelvis_body].copy()
+
+
+def com_velocity(model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
+    """Whole-body CoM velocity [m/s] (``mj_subtreeVel``, equal to J_com · qvel)."""
+    mujoco.mj_subtreeVel(model, data)
+    return data.subtree_linvel[ix.pelvis_body].copy()
+
+
+def com_jacobian(model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
+    """3 x nv Jacobian of the whole-body CoM (``mj_jacSubtreeCom``)."""
+    jac = np.zeros((3, model.nv))
+    mujoco.mj_jacSubtreeCom(model, data, jac, ix.pelvis_body)
+    return jac
+
+
+def contact_normal_forces(data: mujoco.MjData) -> np.ndarray:
+    """Normal force [N] of every active contact (pyramidal cones: sum of the facets)."""
+    ncon = data.ncon
+    if ncon == 0:
+        return np.zeros(0)
+    con = data.contact
+    adr = con.efc_address[:ncon]
+    dims = con.dim[:ncon]
+    if np.all(dims == 1):
+        return data.efc_force[adr].copy()
+    if np.all(dims == dims[0]):
+        rows = adr[:, None] + np.arange(2 * (dims[0] - 1))
+        return data.efc_force[rows].sum(axis=1)
+    return np.array([data.efc_force[a:a + 2 * (n - 1)].sum() for a, n in zip(adr, dims)])
+
+
+def ground_contacts(data: mujoco.MjData, ix: ModelIndex) -> tuple[np.ndarray, np.ndarray,
+                                                                   np.ndarray]:
+    """Contacts with the floor: (other geom id (K,), position (K,3), normal force (K,))."""
+    ncon = data.ncon
+    if ncon == 0:
+        return np.zeros(0, int), np.zeros((0, 3)), np.zeros(0)
+    geoms = data.contact.geom[:ncon]
+    on_floor = (geoms == ix.floor_geom).any(axis=1)
+    other = np.where(geoms[:, 0] == ix.floor_geom, geoms[:, 1], geoms[:, 0])
+    force = contact_normal_forces(data)
+    return other[on_floor], data.contact.pos[:ncon][on_floor].copy(), force[on_floor]
+
+
+def floor_contact_geoms(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
+    """Ids of the geoms touching the floor (valid right after collision, before the solve)."""
+    geoms = data.contact.geom[:data.ncon]
+    on_floor = (geoms == ix.floor_geom).any(axis=1)
+    return np.where(geoms[:, 0] == ix.floor_geom, geoms[:, 1], geoms[:, 0])[on_floor]
+
+
+def center_of_pressure(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """Normal-force-weighted mean of ground contact points [m]; NaN with no load."""
+    total = force.sum()
+    if total <= CONTACT_FORCE_THRESHOLD_N:
+        return np.full(3, np.nan)
+    return (pos * force[:, None]).sum(axis=0) / total
+
+
+def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise, (V,2)) of loaded ground contact points [m]."""
+    pts = pos[force > CONTACT_FORCE_THRESHOLD_N, :2]
+    if len(pts) < 3:
+        return pts
+    try:
+        hull = ConvexHull(pts)
+    except QhullError:
+        return pts[[np.argmin(pts[:, 0]), np.argmax(pts[:, 0])]]
+    return pts[hull.vertices]
+
+
+def capture_point(com: np.ndarray, com_vel: np.ndarray, gravity_mps2: float) -> np.ndarray:
+    """Instantaneous capture point on the ground, x + ẋ/ω with ω = sqrt(g / z) [m]."""
+    omega = np.sqrt(gravity_mps2 / max(com[2], 1e-6))
+    return np.array([com[0] + com_vel[0] / omega, com[1] + com_vel[1] / omega, 0.0])
+
+
+def foot_in_contact(geom_ids: np.ndarray, ix: ModelIndex) -> tuple[bool, bool]:
+    """Whether each foot (left, right) touches the floor, from the floor contacts' geoms."""
+    return (bool(np.isin(geom_ids, ix.foot_geoms[0]).any()),
+            bool(np.isin(geom_ids, ix.foot_geoms[1]).any()))
+
+
+def torso_up(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
+    """The thorax's up axis in the world (unit vector)."""
+    return data.xmat[ix.thorax_body].reshape(3, 3)[:, 2].copy()

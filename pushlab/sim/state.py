@@ -1,0 +1,67 @@
+"""A per-step view of the simulation that controllers read (state only, never the push)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from pushlab.sim import queries as Q
+from pushlab.sim.index import ModelIndex
+
+
+@dataclass
+class SimState:
+    """Model, data and indices, with per-step cached queries.
+
+    ``refresh`` must be called once per physics step after ``mj_step1`` so the cached
+    CoM velocity and contacts belong to the current state.
+    """
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    ix: ModelIndex
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def refresh(self) -> None:
+        """Forget the cached queries (the state has changed)."""
+        self._cache.clear()
+
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def q(self) -> np.ndarray:
+        """Joint angles [rad], JOINT_NAMES order."""
+        return self.data.qpos[self.ix.qpos_adr]
+
+    @property
+    def qdot(self) -> np.ndarray:
+        """Joint velocities [rad/s], JOINT_NAMES order."""
+        return self.data.qvel[self.ix.dof_adr]
+
+    @property
+    def com(self) -> np.ndarray:
+        """Whole-body CoM [m]."""
+        return self.data.subtree_com[self.ix.pelvis_body]
+
+    @property
+    def com_vel(self) -> np.ndarray:
+        """Whole-body CoM velocity [m/s]."""
+        if "com_vel" not in self._cache:
+            self._cache["com_vel"] = Q.com_velocity(self.model, self.data, self.ix)
+        return self._cache["com_vel"]
+
+    @property
+    def feet_in_contact(self) -> tuple[bool, bool]:
+        """(left, right) foot touches the floor (from this step's collision detection)."""
+        if "feet" not in self._cache:
+            geoms = Q.floor_contact_geoms(self.data, self.ix)
+            self._cache["feet"] = Q.foot_in_contact(geoms, self.ix)
+        return self._cache["feet"]
+
+    def foot_position(self, side: int) -> np.ndarray:
+        """World position of a foot body's origin (the ankle joint) [m]; 0 left, 1 right."""
+        return self.data.xpos[self.ix.foot_body[side]]
