@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pushlab.control.gravity import gravity_torques, weight_share_from_com
+from pushlab.control.gravity import gravity_torques, support_from_com
 from pushlab.control.pd import pd_torques
 from pushlab.sim.state import SimState
 
@@ -13,7 +13,7 @@ class StanceController:
     """PD pose control (Eq. 3) on the quiescent stance pose plus gravity compensation.
 
     Gains are the per-joint ``kp``/``kd`` of the joint table; the gravity term is
-    :func:`pushlab.control.gravity.gravity_torques` with the weight split by the CoM.
+    :func:`pushlab.control.gravity.gravity_torques` with the weight split under the CoM.
     """
 
     name = "stance"
@@ -36,7 +36,7 @@ class StanceController:
     def torques(self, state: SimState) -> np.ndarray:
         tau = pd_torques(state.q, state.qdot, self.q_desired, state.ix.kp, state.ix.kd)
         if self.gravity_compensation:
-            tau += gravity_torques(state, weight_share_from_com(state))
+            tau += gravity_torques(state, support_from_com(state))
         return tau
 
     def events(self) -> list[tuple[str, dict]]:

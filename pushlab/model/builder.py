@@ -72,6 +72,7 @@ class _Builder:
         self.spec = mujoco.MjSpec()
         self.spec.modelname = "pushlab_humanoid"
         self.spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+        self.spec.compiler.degree = False
         opt = self.spec.option
         opt.timestep = p.timestep_s
         opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

@@ -71,13 +71,16 @@ _CENTRAL: tuple[tuple[str, str, tuple[float, float, float], tuple[float, float],
     ("neck_lat", HEAD, (-1, 0, 0), (-40, 40), 40, 60, 6),
     ("neck_rot", HEAD, (0, 0, 1), (-70, 70), 40, 40, 4),
 )
-_PER_SIDE: tuple[tuple[str, str, tuple[float, float, float], tuple[float, float], float,
-                       float, float], ...] = (
+_ARM: tuple[tuple[str, str, tuple[float, float, float], tuple[float, float], float,
+                  float, float], ...] = (
     ("shoulder_flex", "upper_arm", (0, -1, 0), (-60, 170), 90, 80, 8),
     ("shoulder_abd", "upper_arm", (1, 0, 0), (-20, 170), 90, 80, 8),
     ("shoulder_rot", "upper_arm", (0, 0, 1), (-90, 90), 60, 40, 4),
     ("elbow", "forearm", (0, -1, 0), (0, 150), 70, 40, 4),
     ("wrist", "hand", (0, -1, 0), (-70, 80), 15, 8, 0.8),
+)
+_LEG: tuple[tuple[str, str, tuple[float, float, float], tuple[float, float], float,
+                  float, float], ...] = (
     ("hip_flex", "thigh", (0, -1, 0), (-30, 120), 250, 500, 50),
     ("hip_abd", "thigh", (1, 0, 0), (-30, 45), 180, 500, 50),
     ("hip_rot", "thigh", (0, 0, 1), (-40, 45), 80, 200, 20),
@@ -89,10 +92,11 @@ _PER_SIDE: tuple[tuple[str, str, tuple[float, float, float], tuple[float, float]
 
 
 def _build_joint_table() -> tuple[JointDef, ...]:
+    """Central, then both arms, then both legs: the order MuJoCo compiles the tree in."""
     joints = [JointDef(n, b, tuple(map(float, a)), r, t, kp, kd, n.split("_")[0])
               for n, b, a, r, t, kp, kd in _CENTRAL]
-    for side in SIDES:
-        for suffix, seg, axis, rng, tau, kp, kd in _PER_SIDE:
+    for table, side in ((t, s) for t in (_ARM, _LEG) for s in SIDES):
+        for suffix, seg, axis, rng, tau, kp, kd in table:
             joints.append(JointDef(side_name(side, suffix), side_name(side, seg),
                                    _mirror_axis(tuple(map(float, axis)), side == "right"),
                                    rng, tau, kp, kd, suffix.split("_")[0]))
@@ -107,6 +111,11 @@ def leg_joint_names(side: str) -> tuple[str, ...]:
     """Hip, knee, ankle and toe joints of one leg, proximal to distal."""
     return tuple(side_name(side, s) for s in ("hip_flex", "hip_abd", "hip_rot", "knee",
                                                "ankle_flex", "ankle_inv", "toe"))
+
+
+def support_chain_joint_names(side: str) -> tuple[str, ...]:
+    """The leg joints between the pelvis and the rear foot (the toe joint is distal)."""
+    return leg_joint_names(side)[:-1]
 
 
 def mirror_joint_name(name: str) -> str:

@@ -19,11 +19,20 @@ class ModelIndex:
     dof_adr: np.ndarray
     actuator_ids: np.ndarray
     joint_body_ids: np.ndarray
+    joint_slice: slice
+    """The hinge joints' ids as a slice (joint 0 is the free root)."""
+    subtree_mass_kg: np.ndarray
+    """Per joint: mass of the subtree the joint moves."""
     kp: np.ndarray
     kd: np.ndarray
     torque_limit: np.ndarray
     leg_side: np.ndarray
-    """Per joint: 0 for a left-leg joint, 1 for a right-leg joint, -1 otherwise."""
+    """Per joint: 0 or 1 if it lies on the chain from the pelvis to the left or right rear
+    foot (hip, knee, ankle: the joints a foot's ground reaction passes through), else -1."""
+    geom_foot_side: np.ndarray
+    """Per geom id: 0 left foot, 1 right foot, -1 any other geom."""
+    qpos_slice: slice
+    dof_slice: slice
     floor_geom: int
     foot_geoms: tuple[np.ndarray, np.ndarray]
     foot_body: tuple[int, int]
@@ -37,19 +46,36 @@ class ModelIndex:
     def of(model: mujoco.MjModel) -> ModelIndex:
         """Look every name up once."""
         joints = [model.joint(n) for n in N.JOINT_NAMES]
-        side_of = {n: i for i, s in enumerate(N.SIDES) for n in N.leg_joint_names(s)}
+        side_of = {n: i for i, s in enumerate(N.SIDES) for n in N.support_chain_joint_names(s)}
         feet = tuple(np.array([model.geom(N.side_name(s, f"{seg}_geom")).id
                                for seg in N.FOOT_SEGMENTS]) for s in N.SIDES)
+        foot_side = np.full(model.ngeom, -1, dtype=np.int8)
+        foot_side[feet[0]], foot_side[feet[1]] = 0, 1
+        qpos_adr = np.array([j.qposadr[0] for j in joints])
+        dof_adr = np.array([j.dofadr[0] for j in joints])
+        actuator_ids = np.array([model.actuator(n).id for n in N.JOINT_NAMES])
+        n = len(joints)
+        contiguous = (np.array_equal([j.id for j in joints], np.arange(1, 1 + n))
+                      and np.array_equal(qpos_adr, np.arange(7, 7 + n))
+                      and np.array_equal(dof_adr, np.arange(6, 6 + n))
+                      and np.array_equal(actuator_ids, np.arange(n)))
+        if not contiguous:
+            raise ValueError("joint table order differs from the compiled model's")
         return ModelIndex(
             joint_ids=np.array([j.id for j in joints]),
-            qpos_adr=np.array([j.qposadr[0] for j in joints]),
-            dof_adr=np.array([j.dofadr[0] for j in joints]),
-            actuator_ids=np.array([model.actuator(n).id for n in N.JOINT_NAMES]),
+            qpos_adr=qpos_adr,
+            dof_adr=dof_adr,
+            actuator_ids=actuator_ids,
             joint_body_ids=np.array([j.bodyid[0] for j in joints]),
+            joint_slice=slice(1, 1 + n),
+            subtree_mass_kg=model.body_subtreemass[[j.bodyid[0] for j in joints]].copy(),
             kp=np.array([j.kp_nm_per_rad for j in N.JOINTS]),
             kd=np.array([j.kd_nms_per_rad for j in N.JOINTS]),
             torque_limit=np.array([j.torque_limit_nm for j in N.JOINTS]),
             leg_side=np.array([side_of.get(n, -1) for n in N.JOINT_NAMES]),
+            geom_foot_side=foot_side,
+            qpos_slice=slice(7, 7 + n),
+            dof_slice=slice(6, 6 + n),
             floor_geom=model.geom(N.FLOOR).id,
             foot_geoms=(feet[0], feet[1]),
             foot_body=(model.body(N.side_name("left", "foot")).id,

@@ -35,40 +35,44 @@ def com_jacobian(model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> 
     return jac
 
 
-def contact_normal_forces(data: mujoco.MjData) -> np.ndarray:
-    """Normal force [N] of every active contact (pyramidal cones: sum of the facets)."""
-    ncon = data.ncon
-    if ncon == 0:
-        return np.zeros(0)
+def contact_normal_forces(data: mujoco.MjData, ncon: int) -> np.ndarray:
+    """Normal force [N] of the first ``ncon`` contacts (pyramidal cones: sum of the facets)."""
     con = data.contact
     adr = con.efc_address[:ncon]
     dims = con.dim[:ncon]
-    if np.all(dims == 1):
-        return data.efc_force[adr].copy()
     if np.all(dims == dims[0]):
-        rows = adr[:, None] + np.arange(2 * (dims[0] - 1))
-        return data.efc_force[rows].sum(axis=1)
-    return np.array([data.efc_force[a:a + 2 * (n - 1)].sum() for a, n in zip(adr, dims)])
+        if dims[0] == 1:
+            return data.efc_force[adr]
+        return data.efc_force[adr[:, None] + np.arange(2 * (dims[0] - 1))].sum(axis=1)
+    return np.array([data.efc_force[a:a + max(1, 2 * (n - 1))].sum() for a, n in zip(adr, dims)])
+
+
+def _floor_mask(geoms: np.ndarray, ix: ModelIndex) -> np.ndarray:
+    """Floor contacts. MuJoCo orders a pair by geom type and the plane is type 0, so the
+    floor is always ``geom[0]`` of its contacts."""
+    return geoms[:, 0] == ix.floor_geom
 
 
 def ground_contacts(data: mujoco.MjData, ix: ModelIndex) -> tuple[np.ndarray, np.ndarray,
                                                                    np.ndarray]:
-    """Contacts with the floor: (other geom id (K,), position (K,3), normal force (K,))."""
+    """Solved floor contacts: (other geom id (K,), position (K,3), normal force (K,)).
+
+    Call after the constraint solve (``mj_step2``/``mj_forward``).
+    """
     ncon = data.ncon
     if ncon == 0:
         return np.zeros(0, int), np.zeros((0, 3)), np.zeros(0)
-    geoms = data.contact.geom[:ncon]
-    on_floor = (geoms == ix.floor_geom).any(axis=1)
-    other = np.where(geoms[:, 0] == ix.floor_geom, geoms[:, 1], geoms[:, 0])
-    force = contact_normal_forces(data)
-    return other[on_floor], data.contact.pos[:ncon][on_floor].copy(), force[on_floor]
+    con = data.contact
+    geoms = con.geom[:ncon]
+    on_floor = _floor_mask(geoms, ix)
+    return (geoms[on_floor, 1], con.pos[:ncon][on_floor],
+            contact_normal_forces(data, ncon)[on_floor])
 
 
 def floor_contact_geoms(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
     """Ids of the geoms touching the floor (valid right after collision, before the solve)."""
     geoms = data.contact.geom[:data.ncon]
-    on_floor = (geoms == ix.floor_geom).any(axis=1)
-    return np.where(geoms[:, 0] == ix.floor_geom, geoms[:, 1], geoms[:, 0])[on_floor]
+    return geoms[_floor_mask(geoms, ix), 1]
 
 
 def center_of_pressure(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
@@ -99,8 +103,8 @@ def capture_point(com: np.ndarray, com_vel: np.ndarray, gravity_mps2: float) -> 
 
 def foot_in_contact(geom_ids: np.ndarray, ix: ModelIndex) -> tuple[bool, bool]:
     """Whether each foot (left, right) touches the floor, from the floor contacts' geoms."""
-    return (bool(np.isin(geom_ids, ix.foot_geoms[0]).any()),
-            bool(np.isin(geom_ids, ix.foot_geoms[1]).any()))
+    sides = ix.geom_foot_side[geom_ids]
+    return bool((sides == 0).any()), bool((sides == 1).any())
 
 
 def torso_up(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:

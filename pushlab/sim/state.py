@@ -35,12 +35,12 @@ class SimState:
     @property
     def q(self) -> np.ndarray:
         """Joint angles [rad], JOINT_NAMES order."""
-        return self.data.qpos[self.ix.qpos_adr]
+        return self.data.qpos[self.ix.qpos_slice]
 
     @property
     def qdot(self) -> np.ndarray:
         """Joint velocities [rad/s], JOINT_NAMES order."""
-        return self.data.qvel[self.ix.dof_adr]
+        return self.data.qvel[self.ix.dof_slice]
 
     @property
     def com(self) -> np.ndarray:

@@ -8,6 +8,7 @@ serially or in parallel. The loop per physics step is: apply the push, ``mj_step
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import math
@@ -30,6 +31,8 @@ from pushlab.sim.state import SimState
 
 SETTLE_INITIAL_S = 2.0
 """How long the stance controller settles the keyframe before a trial starts."""
+GRAVITY_RAMP_S = 0.5
+"""Gravity grows from 0 over this time while settling, so the soles load without a bounce."""
 FALL_TAIL_S = 0.3
 """How long a trial goes on after a fall is certain (for the recording), then stops."""
 _STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -88,18 +91,23 @@ def stance_pose(variant: str) -> np.ndarray:
 def settled_state(variant: str) -> tuple[np.ndarray, float]:
     """The quiescent state (``mjSTATE_INTEGRATION`` vector, time reset to 0) and its pelvis z.
 
-    The keyframe is held by the stance controller for SETTLE_INITIAL_S.
+    The keyframe is held by the stance controller for SETTLE_INITIAL_S, on a copy of the
+    model whose gravity ramps up over GRAVITY_RAMP_S (dropping the body onto its soles at
+    full gravity makes it bounce and the splayed feet slide inward).
     """
-    model, qpos = load(variant)
+    shared, qpos = load(variant)
+    model = copy.copy(shared)
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
     state = SimState(model, data, ModelIndex.of(model))
     ctrl = StanceController(stance_pose(variant))
-    for _ in range(round(SETTLE_INITIAL_S / model.opt.timestep)):
+    g = shared.opt.gravity.copy()
+    for k in range(round(SETTLE_INITIAL_S / model.opt.timestep)):
+        model.opt.gravity[:] = g * min(1.0, k * model.opt.timestep / GRAVITY_RAMP_S)
         mujoco.mj_step1(model, data)
         state.refresh()
-        data.ctrl[state.ix.actuator_ids] = ctrl.torques(state)
+        data.ctrl[:] = ctrl.torques(state)
         mujoco.mj_step2(model, data)
     data.time = 0.0
     vec = np.zeros(mujoco.mj_stateSize(model, _STATE_SPEC))
@@ -112,10 +120,6 @@ def _perturb(spec: TrialSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: Mo
         rng = np.random.default_rng(spec.seed)
         data.qpos[ix.qpos_adr] += rng.normal(0.0, spec.init_noise_rad, len(ix.qpos_adr))
 
-
-def _unstable(data: mujoco.MjData) -> bool:
-    bad = data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
-    return bool(bad or not np.isfinite(data.qacc).all())
 
 
 def simulate(spec: TrialSpec) -> tuple[Episode, float]:
@@ -135,6 +139,7 @@ def simulate(spec: TrialSpec) -> tuple[Episode, float]:
     rec = Recorder(model, n_steps)
     active, unstable, stop_at = False, False, n_steps
     low_z = 0.70 * pelvis_z0
+    bad_qacc = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
     for k in range(n_steps):
         if k >= stop_at:
             break
@@ -146,17 +151,18 @@ def simulate(spec: TrialSpec) -> tuple[Episode, float]:
             active = True
             strategy.activate(state)
             rec.event(t, "reaction_start", {})
-        data.ctrl[ix.actuator_ids] = strategy.torques(state)
+        data.ctrl[:] = strategy.torques(state)
         for name, payload in strategy.events():
             rec.event(t, name, payload)
         rec.state(data, state.com, state.com_vel, force, data.xfrc_applied[ix.thorax_body],
                   strategy.phase)
         mujoco.mj_step2(model, data)
-        rec.contacts(*Q.ground_contacts(data, ix))
-        if _unstable(data):
+        contacts = Q.ground_contacts(data, ix)
+        rec.contacts(*contacts)
+        if bad_qacc.number > 0:
             unstable = True
             break
-        if stop_at == n_steps and _fallen(data, ix, low_z):
+        if stop_at == n_steps and _fallen(data, ix, contacts[0], low_z):
             stop_at = k + round(FALL_TAIL_S / dt)
     rec.event(spec.push.start_s, "push_start", {"force_n": spec.push.force_n,
                                                 "direction_deg": spec.push.direction_deg})
@@ -166,12 +172,9 @@ def simulate(spec: TrialSpec) -> tuple[Episode, float]:
     return rec.finish(info, unstable, init_vec, spec.to_dict()), pelvis_z0
 
 
-def _fallen(data: mujoco.MjData, ix: ModelIndex, low_z: float) -> bool:
+def _fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
     """A fall is certain: the pelvis is low or something other than a foot is down."""
-    if data.xpos[ix.pelvis_body, 2] < low_z:
-        return True
-    geoms = Q.floor_contact_geoms(data, ix)
-    return bool(len(geoms) and not np.isin(geoms, np.concatenate(ix.foot_geoms)).all())
+    return bool(data.xpos[ix.pelvis_body, 2] < low_z or (ix.geom_foot_side[floor_geoms] < 0).any())
 
 
 def trace_of(episode: Episode, spec: TrialSpec, in_place: bool) -> Trace:

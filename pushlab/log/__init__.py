@@ -1,0 +1,1 @@
+"""Offline loggers: a finished trial to MCAP (Foxglove) and to a Rerun ``.rrd``."""

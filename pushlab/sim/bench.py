@@ -1,0 +1,69 @@
+"""Controller overhead, measured as a ratio in one run (DESIGN.md "How we test").
+
+The same stance-controlled pushed trial is stepped twice: once through the full trial loop
+(push, controller, recording), and once as raw ``mj_step`` replaying that trial's
+recorded torques and push wrench from the same initial state, so the trajectory and the
+contacts are the same and only the controller's cost differs.
+"""
+
+from __future__ import annotations
+
+import time
+
+import mujoco
+import numpy as np
+
+from pushlab.model.builder import load
+from pushlab.sim.index import ModelIndex
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec, settled_state, simulate
+
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[float, np.ndarray]:
+    """Raw ``mj_step`` over recorded controls; returns (seconds, final qpos)."""
+    model, _ = load(spec.variant)
+    ix = ModelIndex.of(model)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, settled_state(spec.variant)[0], _STATE)
+    mujoco.mj_forward(model, data)
+    body = ix.thorax_body
+    t0 = time.perf_counter()
+    for k in range(len(ctrl)):
+        data.ctrl[:] = ctrl[k]
+        data.xfrc_applied[body] = wrench[k]
+        mujoco.mj_step(model, data)
+    return time.perf_counter() - t0, data.qpos.copy()
+
+
+def bench(repeats: int = 3, impulse_kgms: float = 5.0) -> dict:
+    """Steps per second of controlled vs raw stepping, best of ``repeats`` each."""
+    spec = TrialSpec("stance", PushSpec(0.0, impulse_kgms / 0.2))
+    settled_state(spec.variant)
+    controlled, raw = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        ep, _ = simulate(spec)
+        controlled.append(time.perf_counter() - t0)
+        dt_raw, qpos_end = _replay(spec, ep.ctrl, ep.push_wrench)
+        raw.append(dt_raw)
+    n = ep.n_steps
+    ctrl_sps, raw_sps = n / min(controlled), n / min(raw)
+    return {
+        "steps": n,
+        "raw_steps_per_s": round(raw_sps, 1),
+        "controlled_steps_per_s": round(ctrl_sps, 1),
+        "ratio": round(ctrl_sps / raw_sps, 3),
+        "replay_max_qpos_error": float(np.abs(qpos_end - _final_qpos(spec, ep)).max()),
+    }
+
+
+def _final_qpos(spec: TrialSpec, episode) -> np.ndarray:
+    """The controlled run's state after its last step (one raw step past the record)."""
+    model, _ = load(spec.variant)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, settled_state(spec.variant)[0], _STATE)
+    data.qpos[:] = episode.qpos[-1]
+    data.qvel[:] = episode.qvel[-1]
+    return data.qpos.copy()
