@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import fields
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 from mcap.reader import make_reader
@@ -18,6 +19,7 @@ from pushlab.log.mcap_log import (
     trace_from_mcap,
     write_mcap,
 )
+from pushlab.model.builder import load
 from pushlab.sim.outcome import Outcome, classify
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialResult, TrialSpec, run_trial
@@ -157,3 +159,30 @@ def test_truncated_file_is_recovered(recovered: tuple, tmp_path: Path) -> None:
     assert {"/pushlab/meta", "/pushlab/push", "/scene"} <= set(topics)
     assert "/pushlab/outcome" not in topics
     assert len(trace_from_mcap(fixed).time_s) == n_states
+
+
+def test_scene_placed_by_tf_matches_mujoco_geoms(recovered: tuple) -> None:
+    res, _, log = recovered
+    model, _ = load(res.spec.variant)
+    data = mujoco.MjData(model)
+    data.qpos[:] = log.messages["/pushlab/state"][0]["qpos"]
+    mujoco.mj_kinematics(model, data)
+    frames = {x["child_frame_id"]: x for x in log.messages["/tf"][0]["transforms"]}
+    centers = []
+    for ent in log.messages["/scene"][0]["entities"]:
+        if ent["frame_id"] == "world":
+            continue
+        tf = frames[ent["frame_id"]]
+        q = tf["rotation"]
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, np.array([q["w"], q["x"], q["y"], q["z"]]))
+        for prim in ent["cubes"] + ent["cylinders"]:
+            local = np.array([prim["pose"]["position"][a] for a in "xyz"])
+            offset = np.array([tf["translation"][a] for a in "xyz"])
+            centers.append(offset + rot.reshape(3, 3) @ local)
+    boxes_capsules = np.isin(model.geom_type, [mujoco.mjtGeom.mjGEOM_BOX,
+                                               mujoco.mjtGeom.mjGEOM_CAPSULE])
+    want = data.geom_xpos[boxes_capsules]
+    assert len(centers) == len(want)
+    dist = np.linalg.norm(np.array(centers)[:, None] - want[None], axis=2).min(axis=1)
+    assert dist.max() < 1e-4

@@ -10,6 +10,8 @@ import numpy as np
 
 from pushlab.model.builder import load
 
+FLOOR_HALF_SIZE_M = 5.0
+"""Drawn half-extent of the (infinite) floor plane."""
 ShapeKind = Literal["plane", "sphere", "capsule", "box"]
 _KINDS: dict[int, ShapeKind] = {
     int(mujoco.mjtGeom.mjGEOM_PLANE): "plane",

@@ -28,7 +28,7 @@ from mcap.writer import CompressionType, Writer
 
 import pushlab
 from pushlab.control.registry import make_strategy
-from pushlab.log.geometry import shapes
+from pushlab.log.geometry import FLOOR_HALF_SIZE_M, shapes
 from pushlab.sim.episode import Episode
 from pushlab.sim.outcome import Trace
 from pushlab.sim.trial import TrialResult, TrialSpec, stance_pose
@@ -36,7 +36,6 @@ from pushlab.sim.trial import TrialResult, TrialSpec, stance_pose
 CHUNK_BYTES = 256 * 1024
 """Uncompressed chunk size: a chunk (about 0.2 s of sim time) reaches the disk when full."""
 TF_RATE_HZ = 100.0
-FLOOR_HALF_SIZE_M = 5.0
 _DP = 6
 """Decimals kept for lengths [m], angles, quaternions and velocities."""
 _DP_COM = 7
@@ -327,6 +326,7 @@ def _writer(stream: object) -> Writer:
 def write_mcap(path: str | Path, result: TrialResult) -> Path:
     """Write a finished trial to ``path`` (zstd chunks, JSON messages); returns the path."""
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     ep = result.episode
     with path.open("wb") as f:
         w = _writer(f)

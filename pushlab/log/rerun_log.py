@@ -16,7 +16,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
-from pushlab.log.geometry import Shape, shapes, wxyz_to_xyzw
+from pushlab.log.geometry import FLOOR_HALF_SIZE_M, Shape, shapes, wxyz_to_xyzw
 from pushlab.model.builder import load
 from pushlab.model.names import CHEST_SITE, JOINTS
 from pushlab.sim.episode import Episode
@@ -26,7 +26,6 @@ from pushlab.sim.trial import TrialResult
 SPATIAL_RATE_HZ = 100.0
 PUSH_ARROW_M = 0.4
 """Drawn length of the push arrow (its label gives the force)."""
-FLOOR_HALF_SIZE_M = 5.0
 TIMELINE = "sim_time"
 _POLYGON_LIFT_M = 0.002
 """The support polygon is drawn just above the floor so it is not z-fighting it."""
@@ -184,6 +183,7 @@ def _log_events(rec: rr.RecordingStream, ep: Episode) -> None:
 def write_rrd(path: str | Path, result: TrialResult) -> Path:
     """Write a finished trial to an ``.rrd`` with its default blueprint; returns the path."""
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     spec = result.spec
     rec = rr.RecordingStream("pushlab", recording_id=spec.trial_id)
     rec.save(path, default_blueprint=blueprint())

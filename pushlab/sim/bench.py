@@ -22,7 +22,7 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[float, np.ndarray]:
-    """Raw ``mj_step`` over recorded controls; returns (seconds, final qpos)."""
+    """Raw ``mj_step`` over recorded controls; returns (seconds, qpos after the last step)."""
     model, _ = load(spec.variant)
     ix = ModelIndex.of(model)
     data = mujoco.MjData(model)
@@ -38,7 +38,11 @@ def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[floa
 
 
 def bench(repeats: int = 3, impulse_kgms: float = 5.0) -> dict:
-    """Steps per second of controlled vs raw stepping, best of ``repeats`` each."""
+    """Steps per second of controlled vs raw stepping, best of ``repeats`` each.
+
+    ``replay_max_qpos_error`` checks that the replay followed the controlled trajectory:
+    the raw run over all but the last recorded step must land on the last recorded qpos.
+    """
     spec = TrialSpec("stance", PushSpec(0.0, impulse_kgms / 0.2))
     settled_state(spec.variant)
     controlled, raw = [], []
@@ -46,24 +50,13 @@ def bench(repeats: int = 3, impulse_kgms: float = 5.0) -> dict:
         t0 = time.perf_counter()
         ep, _ = simulate(spec)
         controlled.append(time.perf_counter() - t0)
-        dt_raw, qpos_end = _replay(spec, ep.ctrl, ep.push_wrench)
-        raw.append(dt_raw)
-    n = ep.n_steps
-    ctrl_sps, raw_sps = n / min(controlled), n / min(raw)
+        dt_raw, qpos_end = _replay(spec, ep.ctrl[:-1], ep.push_wrench[:-1])
+        raw.append(dt_raw * ep.n_steps / (ep.n_steps - 1))
+    ctrl_sps, raw_sps = ep.n_steps / min(controlled), ep.n_steps / min(raw)
     return {
-        "steps": n,
+        "steps": ep.n_steps,
         "raw_steps_per_s": round(raw_sps, 1),
         "controlled_steps_per_s": round(ctrl_sps, 1),
         "ratio": round(ctrl_sps / raw_sps, 3),
-        "replay_max_qpos_error": float(np.abs(qpos_end - _final_qpos(spec, ep)).max()),
+        "replay_max_qpos_error": float(np.abs(qpos_end - ep.qpos[-1]).max()),
     }
-
-
-def _final_qpos(spec: TrialSpec, episode) -> np.ndarray:
-    """The controlled run's state after its last step (one raw step past the record)."""
-    model, _ = load(spec.variant)
-    data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state(spec.variant)[0], _STATE)
-    data.qpos[:] = episode.qpos[-1]
-    data.qvel[:] = episode.qvel[-1]
-    return data.qpos.copy()

@@ -1,0 +1,37 @@
+# pushlab: `make demo` and `make test` do everything on a fresh machine.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export MUJOCO_GL ?= egl
+export PYTHONHASHSEED := 0
+
+.PHONY: setup demo test test-all bench lint clean
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -c constraints.txt -e '.[dev,train]'
+	touch $(STAMP)
+
+setup: $(STAMP)  ## idempotent: reinstalls only when pyproject.toml or constraints.txt change
+
+demo: $(STAMP)  ## a recorded push trial and its verdict
+	mkdir -p out/demo
+	$(VENV)/bin/pushlab trial --strategy stance --direction 0 --impulse 5 \
+		--mcap out/demo/trial.mcap --rrd out/demo/trial.rrd
+
+test: $(STAMP)  ## the fast suite (slow tests excluded)
+	$(PY) -m pytest -q
+
+test-all: $(STAMP)
+	$(PY) -m pytest -q -m ''
+
+bench: $(STAMP)  ## controller overhead as a ratio of raw stepping
+	$(VENV)/bin/pushlab bench
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check pushlab tests
+
+clean:
+	rm -rf out .pytest_cache .ruff_cache

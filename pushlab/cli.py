@@ -1,0 +1,225 @@
+"""The ``pushlab`` command line: thin wrappers that parse, build a spec and call the library.
+
+Exit codes (DESIGN.md): 0 for a completed command whatever a trial's outcome, 2 for bad
+input (one line naming the bad value, no traceback), 1 for an internal error. Machine
+output (``--json``) goes to stdout, everything for people to stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="pushlab: humanoid push-recovery laboratory (Yin & van de Panne 2007).")
+err = Console(stderr=True)
+
+
+class BadInput(typer.BadParameter):
+    """Bad user input: reported on one line, exit code 2."""
+
+    def format_message(self) -> str:
+        return self.message
+
+
+def _raw_value(argv: list[str], opts: list[str]) -> str | None:
+    """The text the user gave for an option, e.g. ``abc`` in ``--direction abc``."""
+    for i, token in enumerate(argv):
+        for opt in opts:
+            if token == opt and i + 1 < len(argv):
+                return argv[i + 1]
+            if token.startswith(opt + "="):
+                return token[len(opt) + 1:]
+    return None
+
+
+def _usage_message(e: typer.TyperException) -> str:
+    """One line for a usage error, naming the offending value where one was given."""
+    message = e.format_message()
+    param = getattr(e, "param", None)
+    if param is not None and not isinstance(e, BadInput):
+        raw = _raw_value(sys.argv[1:], list(getattr(param, "opts", [])))
+        if raw is not None:
+            message = f"{message} (got {raw!r})"
+    return message
+
+
+def _check_finite(name: str, value: float | None, minimum: float | None = None,
+                  strictly: bool = False) -> None:
+    if value is None:
+        return
+    if not math.isfinite(value):
+        raise BadInput(f"{name} must be a finite number, got {value}")
+    if minimum is not None and (value < minimum or (strictly and value == minimum)):
+        op = ">" if strictly else ">="
+        raise BadInput(f"{name} must be {op} {minimum:g}, got {value:g}")
+
+
+def _emit_json(obj: object) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+    sys.stdout.flush()
+
+
+def _record_table(record: dict) -> Table:
+    table = Table(title=f"trial {record['trial_id']}", show_header=False)
+    for key, value in record.items():
+        if key != "touchdowns":
+            table.add_row(key, str(value))
+    return table
+
+
+@app.command()
+def trial(
+    strategy: Annotated[str, typer.Option(help="Balance strategy (see `pushlab strategies`).")] = "stance",
+    direction: Annotated[float, typer.Option(help="Push direction [deg], CCW from +x (0 = forward).")] = 0.0,
+    impulse: Annotated[float | None, typer.Option(help="Push impulse ΔP [kg m/s].")] = None,
+    force: Annotated[float | None, typer.Option(help="Push force [N] (instead of --impulse).")] = None,
+    duration: Annotated[float, typer.Option(help="Push duration [s].")] = 0.2,
+    kind: Annotated[str, typer.Option(help="Push model: force (chest pulse) or kick (ΔV = ΔP/M).")] = "force",
+    variant: Annotated[str, typer.Option(help="Model variant (see `pushlab model --help`).")] = "nominal",
+    seed: Annotated[int, typer.Option(help="Seed of the initial-state perturbation.")] = 0,
+    noise: Annotated[float, typer.Option(help="Std of the initial joint perturbation [rad].")] = 0.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the trial record as JSON on stdout.")] = False,
+    mcap: Annotated[Path | None, typer.Option(help="Write the trial to this MCAP file.")] = None,
+    rrd: Annotated[Path | None, typer.Option(help="Write the trial to this rerun .rrd file.")] = None,
+) -> None:
+    """Run one push trial and print its record."""
+    from pushlab.control.registry import STRATEGIES
+    from pushlab.model.params import VARIANTS
+    from pushlab.sim.push import PushSpec
+    from pushlab.sim.trial import TrialSpec, run_trial
+
+    if (impulse is None) == (force is None):
+        raise BadInput("give exactly one of --impulse KGMS or --force N")
+    _check_finite("--direction", direction)
+    _check_finite("--impulse", impulse, 0.0)
+    _check_finite("--force", force, 0.0)
+    _check_finite("--duration", duration, 0.0, strictly=True)
+    _check_finite("--noise", noise, 0.0)
+    if strategy not in STRATEGIES:
+        raise BadInput(f"unknown strategy {strategy!r} (known: {', '.join(STRATEGIES)})")
+    if variant not in VARIANTS:
+        raise BadInput(f"unknown variant {variant!r} (known: {', '.join(VARIANTS)})")
+    if kind not in ("force", "kick"):
+        raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")
+    force_n = force if force is not None else impulse / duration
+    spec = TrialSpec(strategy, PushSpec(direction, force_n, duration, kind=kind), variant=variant,
+                     seed=seed, init_noise_rad=noise)
+    with err.status(f"simulating {strategy} push {spec.push.impulse_kgms:g} kg m/s at {direction:g}°"):
+        result = run_trial(spec)
+    if mcap is not None:
+        from pushlab.log.mcap_log import write_mcap
+        err.print(f"MCAP written to {write_mcap(mcap, result)}")
+    if rrd is not None:
+        from pushlab.log.rerun_log import write_rrd
+        err.print(f"rerun recording written to {write_rrd(rrd, result)}")
+    err.print(_record_table(result.record))
+    verdict = "recovered" if result.record["recovered"] else f"not recovered ({result.record['failure_reason']})"
+    err.print(f"[bold]{verdict}[/bold]")
+    if as_json:
+        _emit_json(result.record)
+
+
+@app.command()
+def model(
+    variant: Annotated[str, typer.Option(help="nominal, limb-mass-95, limb-mass-90, shank-106.")] = "nominal",
+    as_json: Annotated[bool, typer.Option("--json", help="Print the model table as JSON.")] = False,
+) -> None:
+    """Print the model table: mass, height, DoF, joints with ranges and torque limits."""
+    from pushlab.model.params import VARIANT_DOCS, VARIANTS
+    from pushlab.model.summary import model_summary
+
+    if variant not in VARIANTS:
+        raise BadInput(f"unknown variant {variant!r} (known: {', '.join(VARIANTS)})")
+    s = model_summary(variant)
+    if as_json:
+        _emit_json(s)
+        return
+    out = Console()
+    out.print(f"[bold]{variant}[/bold]: {VARIANT_DOCS[variant]}")
+    out.print(f"total mass {s['total_mass_kg']:.2f} kg, height {s['height_m']:.3f} m, "
+              f"{s['internal_dof']} internal DoF (nq={s['nq']}, nv={s['nv']}, nu={s['nu']}), "
+              f"timestep {s['timestep_s'] * 1e3:g} ms")
+    table = Table("joint", "body", "axis", "range [deg]", "torque limit [N m]", "kp", "kd")
+    for j in s["joints"]:
+        table.add_row(j["name"], j["body"], str(tuple(int(a) for a in j["axis"])),
+                      f"{j['range_deg'][0]:g} .. {j['range_deg'][1]:g}", f"{j['torque_limit_nm']:g}",
+                      f"{j['kp_nm_per_rad']:g}", f"{j['kd_nms_per_rad']:g}")
+    out.print(table)
+    masses = Table("body", "mass [kg]")
+    for name, mass in s["bodies"].items():
+        masses.add_row(name, f"{mass:.3f}")
+    out.print(masses)
+
+
+@app.command()
+def strategies() -> None:
+    """List the balance strategies."""
+    from pushlab.control.registry import STRATEGIES
+
+    for name in STRATEGIES:
+        typer.echo(name)
+
+
+@app.command()
+def view(path: Annotated[Path, typer.Argument(help="A .rrd recording.")]) -> None:
+    """Open a recording in the rerun viewer."""
+    if not path.is_file():
+        raise BadInput(f"no such recording: {path}")
+    viewer = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    raise typer.Exit(subprocess.call([viewer, str(path)]))
+
+
+@app.command("recover-mcap")
+def recover_mcap(
+    src: Annotated[Path, typer.Argument(help="A truncated MCAP file (writer killed).")],
+    dst: Annotated[Path, typer.Argument(help="Where to write the recovered file.")],
+) -> None:
+    """Restore an MCAP file whose writer was killed mid-write."""
+    from pushlab.log.mcap_log import recover_mcap as recover
+
+    if not src.is_file():
+        raise BadInput(f"no such file: {src}")
+    n = recover(src, dst)
+    err.print(f"recovered {n} messages into {dst}")
+
+
+@app.command()
+def bench(
+    repeats: Annotated[int, typer.Option(min=1, help="Runs of each; the best counts.")] = 3,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+) -> None:
+    """Controlled vs raw stepping of the same pushed trial, as a ratio in one run."""
+    from pushlab.sim.bench import bench as run_bench
+
+    with err.status("benchmarking"):
+        result = run_bench(repeats)
+    if as_json:
+        _emit_json(result)
+    else:
+        for key, value in result.items():
+            typer.echo(f"{key}: {value}")
+
+
+def main() -> None:
+    """Console entry point: one-line errors, exit code 2 for bad input."""
+    try:
+        app(standalone_mode=False)
+    except typer.Exit as e:
+        sys.exit(e.exit_code)
+    except typer.Abort:
+        sys.exit(1)
+    except typer.TyperException as e:
+        message = _usage_message(e)
+        if message:
+            sys.stderr.write(f"error: {message}\n")
+        sys.exit(e.exit_code)
