@@ -88,7 +88,7 @@ def trial(
     variant: Annotated[str, typer.Option(help="Model variant (see `pushlab model --help`).")] = "nominal",
     seed: Annotated[int, typer.Option(help="Seed of the initial-state perturbation.")] = 0,
     noise: Annotated[float, typer.Option(help="Std of the initial joint perturbation [rad].")] = 0.0,
-    as_json: Annotated[bool, typer.Option("--json", help="Print the trial record as JSON on stdout.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the trial record as JSON.")] = False,
     mcap: Annotated[Path | None, typer.Option(help="Write the trial to this MCAP file.")] = None,
     rrd: Annotated[Path | None, typer.Option(help="Write the trial to this rerun .rrd file.")] = None,
 ) -> None:
@@ -123,7 +123,8 @@ def trial(
         from pushlab.log.rerun_log import write_rrd
         err.print(f"rerun recording written to {write_rrd(rrd, result)}")
     err.print(_record_table(result.record))
-    verdict = "recovered" if result.record["recovered"] else f"not recovered ({result.record['failure_reason']})"
+    rec = result.record
+    verdict = "recovered" if rec["recovered"] else f"not recovered ({rec['failure_reason']})"
     err.print(f"[bold]{verdict}[/bold]")
     if as_json:
         _emit_json(result.record)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 
-
 @dataclass(frozen=True)
 class HumanoidParams:
     """Everything the builder needs; variants are copies with a few fields changed.

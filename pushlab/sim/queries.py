@@ -44,7 +44,7 @@ def contact_normal_forces(data: mujoco.MjData, ncon: int) -> np.ndarray:
         if dims[0] == 1:
             return data.efc_force[adr]
         return data.efc_force[adr[:, None] + np.arange(2 * (dims[0] - 1))].sum(axis=1)
-    return np.array([data.efc_force[a:a + max(1, 2 * (n - 1))].sum() for a, n in zip(adr, dims)])
+    return np.array([data.efc_force[a:a + max(1, 2 * (n - 1))].sum() for a, n in zip(adr, dims, strict=True)])
 
 
 def _floor_mask(geoms: np.ndarray, ix: ModelIndex) -> np.ndarray:

@@ -1,0 +1,5 @@
+"""``python -m pushlab`` runs the CLI."""
+
+from pushlab.cli import main
+
+main()

@@ -1,0 +1,67 @@
+"""The CLI contract (DESIGN.md Interfaces): JSON on stdout, exit codes, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+REQUIRED = {"trial_id", "strategy", "direction_deg", "force_n", "duration_s", "impulse_kgms",
+            "impulse_per_mass_mps", "com_vel_at_push_end_mps", "recovered", "failure_reason",
+            "steps_taken", "stepping_foot", "time_to_settle_s", "model_variant", "total_mass_kg",
+            "seed", "pushlab_version", "max_foot_displacement_m"}
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    return subprocess.run([sys.executable, "-m", "pushlab", *args], capture_output=True,
+                          text=True, env=env, timeout=120)
+
+
+def test_trial_json_is_one_object_on_stdout() -> None:
+    out = _run("trial", "--strategy", "stance", "--direction", "0", "--impulse", "5", "--json")
+    assert out.returncode == 0, out.stderr
+    record = json.loads(out.stdout)
+    assert set(record) >= REQUIRED
+    assert record["recovered"] is True
+
+
+def test_unrecovered_trial_still_exits_zero() -> None:
+    out = _run("trial", "--strategy", "stance", "--direction", "180", "--impulse", "150", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["recovered"] is False
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["--impulse", "-5"], "-5"),
+    (["--direction", "abc", "--impulse", "5"], "abc"),
+    (["--strategy", "flail", "--impulse", "5"], "flail"),
+    (["--variant", "giant", "--impulse", "5"], "giant"),
+    (["--impulse", "5", "--duration", "0"], "0"),
+])
+def test_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named: str) -> None:
+    out = _run("trial", *args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0] and "Traceback" not in out.stderr
+    assert out.stdout == ""
+
+
+def test_model_table_json() -> None:
+    out = _run("model", "--json")
+    assert out.returncode == 0, out.stderr
+    table = json.loads(out.stdout)
+    assert table["internal_dof"] == 30 and len(table["joints"]) == 30
+    assert 70 <= table["total_mass_kg"] <= 85 and 1.75 <= table["height_m"] <= 1.80
+
+
+def test_bench_reports_a_ratio_from_one_run() -> None:
+    out = _run("bench", "--repeats", "1", "--json")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert set(result) >= {"raw_steps_per_s", "controlled_steps_per_s", "ratio"}
+    assert 0 < result["ratio"] < 1.5
+    assert result["replay_max_qpos_error"] < 1e-9

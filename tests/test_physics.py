@@ -1,0 +1,139 @@
+"""Physics queries and control primitives against MuJoCo and finite differences."""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+import pytest
+
+from pushlab.control.gravity import SupportSplit, gravity_torques, support_from_com
+from pushlab.control.pd import pd_torques
+from pushlab.model.builder import build_spec, load
+from pushlab.model.params import HumanoidParams
+from pushlab.sim import queries as Q
+from pushlab.sim.index import ModelIndex
+from pushlab.sim.state import SimState
+
+
+def _randomise(model: mujoco.MjModel, data: mujoco.MjData, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    data.qpos[7:] += rng.normal(0, 0.2, model.nv - 6)
+    data.qvel[:] = rng.normal(0, 0.5, model.nv)
+    mujoco.mj_forward(model, data)
+
+
+def test_com_jacobian_matches_finite_differences(model, ix, settled) -> None:
+    _randomise(model, settled, 1)
+    jac = Q.com_jacobian(model, settled, ix)
+    eps = 1e-6
+    numeric = np.zeros_like(jac)
+    base = Q.com_position(settled, ix)
+    probe = mujoco.MjData(model)
+    for i in range(model.nv):
+        dq = np.zeros(model.nv)
+        dq[i] = eps
+        probe.qpos[:] = settled.qpos
+        mujoco.mj_integratePos(model, probe.qpos, dq, 1.0)
+        mujoco.mj_kinematics(model, probe)
+        mujoco.mj_comPos(model, probe)
+        numeric[:, i] = (probe.subtree_com[ix.pelvis_body] - base) / eps
+    assert jac == pytest.approx(numeric, abs=1e-5)
+
+
+def test_com_velocity_is_jacobian_times_qvel(model, ix, settled) -> None:
+    _randomise(model, settled, 2)
+    jac = Q.com_jacobian(model, settled, ix)
+    assert Q.com_velocity(model, settled, ix) == pytest.approx(jac @ settled.qvel, abs=1e-10)
+
+
+def test_pd_equals_mujoco_position_actuator() -> None:
+    """Eq. 3 computed by pushlab equals MuJoCo's own position servo on the same joint."""
+    spec = build_spec(HumanoidParams())
+    kp, kv = 400.0, 40.0
+    servo = spec.add_actuator(name="servo", target="left_knee", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    servo.set_to_position(kp=kp, kv=kv)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(3)
+    jid = model.joint("left_knee")
+    for _ in range(5):
+        data.qpos[jid.qposadr[0]] = rng.uniform(0.1, 1.5)
+        data.qvel[jid.dofadr[0]] = rng.normal(0, 2)
+        target = rng.uniform(0.1, 1.5)
+        data.ctrl[model.actuator("servo").id] = target
+        mujoco.mj_forward(model, data)
+        ours = pd_torques(data.qpos[jid.qposadr], data.qvel[jid.dofadr], np.array([target]),
+                          np.array([kp]), np.array([kv]))
+        assert data.actuator_force[model.actuator("servo").id] == pytest.approx(ours[0], rel=1e-12)
+
+
+def test_gravity_compensation_is_jacobian_transpose_of_support(model, ix, settled) -> None:
+    """τ = h - J_feet^T F with vertical reactions at the support points (gravity.py)."""
+    _randomise(model, settled, 4)
+    state = SimState(model, settled, ix)
+    support = SupportSplit(np.array([0.3, 0.7]), np.array([[0.05, 0.12], [-0.02, -0.15]]))
+    ours = gravity_torques(state, support)
+    still = mujoco.MjData(model)
+    still.qpos[:] = settled.qpos
+    mujoco.mj_forward(model, still)
+    expected = still.qfrc_bias[6:].copy()
+    for side in (0, 1):
+        jac = np.zeros((3, model.nv))
+        point = np.array([*support.point_xy[side], 0.0])
+        mujoco.mj_jac(model, still, jac, None, point, ix.foot_body[side])
+        weight = support.share[side] * ix.total_mass_kg * ix.gravity_mps2
+        expected -= (jac.T @ np.array([0.0, 0.0, weight]))[6:]
+    assert ours == pytest.approx(expected, abs=1e-9)
+
+
+def test_support_split_puts_the_cop_under_the_com(model, ix, settled) -> None:
+    state = SimState(model, settled, ix)
+    assert state.feet_in_contact == (True, True)
+    split = support_from_com(state)
+    assert split.share.sum() == pytest.approx(1.0)
+    cop = split.share @ split.point_xy
+    assert cop == pytest.approx(state.com[:2], abs=1e-12)
+
+
+def _momentum_drift(timestep_s: float) -> float:
+    """|Δp| / |p| after 0.5 s of smooth internal torques in free flight, no gravity."""
+    model = copy.copy(load()[0])
+    model.opt.gravity[:] = 0.0
+    model.opt.timestep = timestep_s
+    model.geom_conaffinity[:] = 0
+    model.geom_contype[:] = 0
+    data = mujoco.MjData(model)
+    data.qpos[2] = 2.0
+    data.qvel[:3] = [0.3, -0.2, 0.1]
+    mujoco.mj_forward(model, data)
+    ix = ModelIndex.of(model)
+    p0 = ix.total_mass_kg * Q.com_velocity(model, data, ix)
+    phase = np.linspace(0, 2 * np.pi, model.nu, endpoint=False)
+    for k in range(round(0.5 / timestep_s)):
+        data.ctrl[:] = 0.02 * ix.torque_limit * np.sin(2 * np.pi * 2.0 * k * timestep_s + phase)
+        mujoco.mj_step(model, data)
+    mujoco.mj_forward(model, data)
+    p1 = ix.total_mass_kg * Q.com_velocity(model, data, ix)
+    return float(np.linalg.norm(p1 - p0) / np.linalg.norm(p0))
+
+
+def test_linear_momentum_is_conserved_under_internal_torques() -> None:
+    """Joint torques cannot change total momentum; what drifts is integration error only."""
+    coarse, fine = _momentum_drift(1e-3), _momentum_drift(5e-4)
+    assert coarse < 1e-2
+    assert fine < 0.7 * coarse
+
+
+def test_capture_point_and_cop_formulas() -> None:
+    com = np.array([0.1, -0.2, 0.9])
+    vel = np.array([0.6, 0.3, 0.0])
+    omega = np.sqrt(9.81 / 0.9)
+    assert Q.capture_point(com, vel, 9.81) == pytest.approx([0.1 + 0.6 / omega, -0.2 + 0.3 / omega, 0])
+    pos = np.array([[0.0, 0.0, 0.0], [0.2, 0.0, 0.0], [0.2, 0.1, 0.0], [0.0, 0.1, 0.0]])
+    force = np.array([1.0, 3.0, 3.0, 1.0]) * 10
+    assert Q.center_of_pressure(pos, force) == pytest.approx([0.15, 0.05, 0.0])
+    assert np.isnan(Q.center_of_pressure(pos, force * 0)).all()
+    hull = Q.support_polygon(np.vstack([pos, [[0.1, 0.05, 0.0]]]), np.append(force, 50.0))
+    assert len(hull) == 4
