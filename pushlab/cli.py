@@ -93,8 +93,6 @@ def trial(
     rrd: Annotated[Path | None, typer.Option(help="Write the trial to this rerun .rrd file.")] = None,
 ) -> None:
     """Run one push trial and print its record."""
-    from pushlab.control.registry import STRATEGIES
-    from pushlab.model.params import VARIANTS
     from pushlab.sim.push import PushSpec
     from pushlab.sim.trial import TrialSpec, run_trial
 
@@ -105,10 +103,7 @@ def trial(
     _check_finite("--force", force, 0.0)
     _check_finite("--duration", duration, 0.0, strictly=True)
     _check_finite("--noise", noise, 0.0)
-    if strategy not in STRATEGIES:
-        raise BadInput(f"unknown strategy {strategy!r} (known: {', '.join(STRATEGIES)})")
-    if variant not in VARIANTS:
-        raise BadInput(f"unknown variant {variant!r} (known: {', '.join(VARIANTS)})")
+    _check_names(strategy, variant)
     if kind not in ("force", "kick"):
         raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")
     force_n = force if force is not None else impulse / duration
@@ -136,11 +131,10 @@ def model(
     as_json: Annotated[bool, typer.Option("--json", help="Print the model table as JSON.")] = False,
 ) -> None:
     """Print the model table: mass, height, DoF, joints with ranges and torque limits."""
-    from pushlab.model.params import VARIANT_DOCS, VARIANTS
+    from pushlab.model.params import VARIANT_DOCS
     from pushlab.model.summary import model_summary
 
-    if variant not in VARIANTS:
-        raise BadInput(f"unknown variant {variant!r} (known: {', '.join(VARIANTS)})")
+    _check_names(variant=variant)
     s = model_summary(variant)
     if as_json:
         _emit_json(s)
@@ -160,6 +154,93 @@ def model(
     for name, mass in s["bodies"].items():
         masses.add_row(name, f"{mass:.3f}")
     out.print(masses)
+
+
+def _parse_directions(text: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise BadInput(f"--directions must be comma-separated numbers, got {text!r}") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise BadInput(f"--directions must be comma-separated finite numbers, got {text!r}")
+    return values
+
+
+def _check_names(strategy: str | None = None, variant: str | None = None) -> None:
+    from pushlab.control.registry import STRATEGIES
+    from pushlab.model.params import VARIANTS
+
+    if strategy is not None and strategy not in STRATEGIES:
+        raise BadInput(f"unknown strategy {strategy!r} (known: {', '.join(STRATEGIES)})")
+    if variant is not None and variant not in VARIANTS:
+        raise BadInput(f"unknown variant {variant!r} (known: {', '.join(VARIANTS)})")
+
+
+PAPER_DIRS = "0,-45,-90,-135,180"
+
+
+@app.command()
+def maxpush(
+    strategy: Annotated[str, typer.Option(help="Balance strategy.")] = "ankle",
+    directions: Annotated[str, typer.Option(help="Push directions [deg], comma-separated.")] = PAPER_DIRS,
+    variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
+    workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
+    tol: Annotated[float, typer.Option(help="Bisection tolerance [kg m/s].")] = 1.0,
+    grid: Annotated[float, typer.Option(help="Grid step of the robust check [kg m/s].")] = 5.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
+) -> None:
+    """Largest recovered impulse per direction (bisection) and its robust form (grid)."""
+    from rich.progress import Progress
+
+    from pushlab.search.maxpush import maxpush as run_maxpush
+
+    dirs = _parse_directions(directions)
+    _check_names(strategy, variant)
+    _check_finite("--tol", tol, 0.0, strictly=True)
+    _check_finite("--grid", grid, 0.0, strictly=True)
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task(f"maxpush {strategy}", total=len(dirs))
+        results = run_maxpush(strategy, dirs, variant=variant, workers=workers, tol_kgms=tol,
+                              grid_kgms=grid, progress=lambda _: bar.advance(task))
+    if as_json:
+        _emit_json(results)
+        return
+    table = Table("direction [deg]", "max ΔP [kg m/s]", "ΔP/M [m/s]", "robust ΔP", "islands",
+                  "trials", "fails above by", title=f"{strategy} on {variant}")
+    for r in results:
+        table.add_row(f"{r['direction_deg']:g}", f"{r['max_impulse_kgms']:.1f}",
+                      f"{r['max_impulse_per_mass_mps']:.3f}", f"{r['robust_max_impulse_kgms']:.1f}",
+                      str(r["islands_kgms"] or "-"), str(r["trials"]), str(r["failure_reason_above"]))
+    Console().print(table)
+
+
+@app.command()
+def limits(
+    directions: Annotated[str, typer.Option(help="Push directions [deg], comma-separated.")] = PAPER_DIRS,
+    variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
+    duration: Annotated[float, typer.Option(help="Push duration [s].")] = 0.2,
+    latency: Annotated[float | None, typer.Option(help="Reaction latency [s] (default: duration).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the bounds as JSON.")] = False,
+) -> None:
+    """LIPM capturability bound on the recoverable impulse with 0 steps, per direction."""
+    from pushlab.search.limits import limits as run_limits
+
+    dirs = _parse_directions(directions)
+    _check_names(variant=variant)
+    _check_finite("--duration", duration, 0.0, strictly=True)
+    _check_finite("--latency", latency, 0.0)
+    results = run_limits(dirs, variant=variant, duration_s=duration, latency_s=latency)
+    if as_json:
+        _emit_json(results)
+        return
+    table = Table("direction [deg]", "edge [m]", "ΔP bound [kg m/s]", "ΔP/M [m/s]",
+                  "instant ΔP [kg m/s]", title=f"LIPM 0-step bound, {variant}")
+    for r in results:
+        table.add_row(f"{r['direction_deg']:g}", f"{r['edge_distance_m']:.3f}",
+                      f"{r['max_impulse_kgms']:.1f}", f"{r['max_impulse_per_mass_mps']:.3f}",
+                      f"{r['instant_impulse_kgms']:.1f}")
+    Console().print(table)
+    err.print(results[0]["assumptions"])
 
 
 @app.command()

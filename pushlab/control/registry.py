@@ -6,6 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from pushlab.control.ankle import AnkleStrategy, HipStrategy
 from pushlab.control.base import Strategy
 from pushlab.control.stance import PassiveController, StanceController
 
@@ -15,6 +16,8 @@ StrategyFactory = Callable[..., Strategy]
 STRATEGIES: dict[str, StrategyFactory] = {
     "none": lambda q_stance, **_: PassiveController(),
     "stance": StanceController,
+    "ankle": AnkleStrategy,
+    "hip": HipStrategy,
 }
 
 

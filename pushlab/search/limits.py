@@ -31,7 +31,7 @@ from scipy.spatial import ConvexHull
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.trial import _STATE_SPEC, settled_state
+from pushlab.sim.trial import settled_state
 
 ASSUMPTIONS = (
     "LIPM at the settled CoM height, support polygon = hull of both soles (settled stance); "
@@ -61,7 +61,8 @@ def stance_support(variant: str = "nominal") -> tuple[np.ndarray, np.ndarray]:
     """
     model, _ = load(variant)
     data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state(variant)[0], _STATE_SPEC)
+    mujoco.mj_setState(model, data, settled_state(variant)[0],
+                       mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_forward(model, data)
     ix = ModelIndex.of(model)
     corners = sole_corners_m(model, data, np.concatenate(ix.foot_geoms))

@@ -26,8 +26,10 @@ from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
 
 MP_START_METHOD = "forkserver"
-"""Worker start method: a fresh server process, so no parent threads or MuJoCo/EGL state
-is inherited by a fork (results match a serial run bit for bit, tests/test_search_maxpush)."""
+"""Worker start method. ``fork`` gives the same bits and starts ~1 s faster per worker, but
+forking a parent that runs threads (a rich progress bar's refresh thread, rerun) or holds an
+EGL context can deadlock the child; ``forkserver`` workers start clean (and also match a
+serial run bit for bit, tests/test_search_maxpush)."""
 _KEY_DIGITS = 9
 """Impulses are memoised rounded to this many decimals, so k * grid hits the same key."""
 
