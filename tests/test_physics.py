@@ -8,7 +8,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from pushlab.control.gravity import SupportSplit, gravity_torques, support_from_com
+from pushlab.control.support import (
+    SupportSplit,
+    cop_for_force,
+    force_for_cop,
+    split_for_cop,
+    support_torques,
+)
 from pushlab.control.pd import pd_torques
 from pushlab.model.builder import build_spec, load
 from pushlab.model.params import HumanoidParams
@@ -69,32 +75,66 @@ def test_pd_equals_mujoco_position_actuator() -> None:
         assert data.actuator_force[model.actuator("servo").id] == pytest.approx(ours[0], rel=1e-12)
 
 
-def test_gravity_compensation_is_jacobian_transpose_of_support(model, ix, settled) -> None:
-    """τ = h - J_feet^T F with vertical reactions at the support points (gravity.py)."""
+def _foot_point_jacobian_fd(model, data, body: int, point: np.ndarray) -> np.ndarray:
+    """3 x nv Jacobian of a point fixed to ``body``, by finite differences of qpos."""
+    base = mujoco.MjData(model)
+    base.qpos[:] = data.qpos
+    mujoco.mj_kinematics(model, base)
+    local = base.xmat[body].reshape(3, 3).T @ (point - base.xpos[body])
+    jac = np.zeros((3, model.nv))
+    eps = 1e-7
+    probe = mujoco.MjData(model)
+    for i in range(model.nv):
+        dq = np.zeros(model.nv)
+        dq[i] = eps
+        probe.qpos[:] = data.qpos
+        mujoco.mj_integratePos(model, probe.qpos, dq, 1.0)
+        mujoco.mj_kinematics(model, probe)
+        moved = probe.xpos[body] + probe.xmat[body].reshape(3, 3) @ local
+        jac[:, i] = (moved - point) / eps
+    return jac
+
+
+def test_support_torques_are_jacobian_transpose_of_the_ground_reaction(model, ix, settled) -> None:
+    """τ = h - Σ J_f^T F_f for F_f = w_f (f_x, f_y, M g) at each foot's point, with J_f by
+    finite differences (this is the ankle strategy's Eq. 2 mapping, support.py)."""
     _randomise(model, settled, 4)
     state = SimState(model, settled, ix)
-    support = SupportSplit(np.array([0.3, 0.7]), np.array([[0.05, 0.12], [-0.02, -0.15]]))
-    ours = gravity_torques(state, support)
+    split = SupportSplit(np.array([0.3, 0.7]), np.array([[0.05, 0.12], [-0.02, -0.15]]))
+    force = np.array([40.0, -25.0])
+    ours = support_torques(state, split, force)
     still = mujoco.MjData(model)
     still.qpos[:] = settled.qpos
     mujoco.mj_forward(model, still)
     expected = still.qfrc_bias[6:].copy()
     for side in (0, 1):
-        jac = np.zeros((3, model.nv))
-        point = np.array([*support.point_xy[side], 0.0])
-        mujoco.mj_jac(model, still, jac, None, point, ix.foot_body[side])
-        weight = support.share[side] * ix.total_mass_kg * ix.gravity_mps2
-        expected -= (jac.T @ np.array([0.0, 0.0, weight]))[6:]
-    assert ours == pytest.approx(expected, abs=1e-9)
+        point = np.array([*split.point_xy[side], 0.0])
+        jac = _foot_point_jacobian_fd(model, still, ix.foot_body[side], point)
+        reaction = split.share[side] * np.array([*force, ix.total_mass_kg * ix.gravity_mps2])
+        expected -= (jac.T @ reaction)[6:]
+    assert ours == pytest.approx(expected, abs=2e-4)
 
 
-def test_support_split_puts_the_cop_under_the_com(model, ix, settled) -> None:
+def test_cop_split_realises_the_cop_and_the_force_inverts(model, ix, settled) -> None:
     state = SimState(model, settled, ix)
     assert state.feet_in_contact == (True, True)
-    split = support_from_com(state)
+    split = split_for_cop(state, state.com[:2])
     assert split.share.sum() == pytest.approx(1.0)
-    cop = split.share @ split.point_xy
-    assert cop == pytest.approx(state.com[:2], abs=1e-12)
+    assert split.cop_xy == pytest.approx(state.com[:2], abs=1e-12)
+    force = np.array([30.0, -60.0])
+    cop = cop_for_force(state, force)
+    assert force_for_cop(state, cop) == pytest.approx(force)
+    reachable = split_for_cop(state, cop)
+    assert reachable.cop_xy == pytest.approx(cop, abs=1e-12)
+
+
+def test_cop_beyond_the_toes_is_clipped_to_the_sole(model, ix, settled) -> None:
+    state = SimState(model, settled, ix)
+    far = state.com[:2] + np.array([1.0, 0.0])
+    split = split_for_cop(state, far)
+    toe_x = state.foot_position(0)[0] + ix.sole_toe_x_m
+    assert split.cop_xy[0] < toe_x
+    assert split.cop_xy[0] > toe_x - 0.03
 
 
 def _momentum_drift(timestep_s: float) -> float:

@@ -6,9 +6,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from pushlab.control.ankle import AnkleStrategy, HipStrategy
+from pushlab.control.ankle import AnkleStrategy, HipStrategy, StanceController
 from pushlab.control.base import Strategy
-from pushlab.control.stance import PassiveController, StanceController
+from pushlab.control.passive import PassiveController
 
 StrategyFactory = Callable[..., Strategy]
 """Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""

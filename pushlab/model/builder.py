@@ -225,7 +225,7 @@ def stance_joint_angles(params: HumanoidParams) -> dict[str, float]:
     for side in N.SIDES:
         pose |= {N.side_name(side, "hip_abd"): abd, N.side_name(side, "ankle_inv"): abd,
                  N.side_name(side, "hip_flex"): c, N.side_name(side, "knee"): 2 * c,
-                 N.side_name(side, "ankle_flex"): -c,
+                 N.side_name(side, "ankle_flex"): -c - params.stance_lean_rad,
                  N.side_name(side, "shoulder_abd"): 0.12, N.side_name(side, "elbow"): 0.25}
     return pose
 
@@ -237,10 +237,13 @@ def _compiled(params_key: str) -> tuple[mujoco.MjModel, np.ndarray]:
 
 
 def _compile_with_stance(params: HumanoidParams) -> tuple[mujoco.MjModel, np.ndarray]:
-    """Compile, then find the stance ``qpos`` with the soles resting on the floor."""
+    """Compile, then find the stance ``qpos``: the pelvis pitched forward by the lean (the
+    extra ankle dorsiflexion keeps the soles flat) and the soles resting on the floor."""
     model = build_spec(params).compile()
     data = mujoco.MjData(model)
     qpos = model.qpos0.copy()
+    half = 0.5 * params.stance_lean_rad
+    qpos[3:7] = [np.cos(half), 0.0, np.sin(half), 0.0]
     for name, angle in stance_joint_angles(params).items():
         qpos[model.joint(name).qposadr[0]] = angle
     data.qpos[:] = qpos

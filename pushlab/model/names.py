@@ -87,7 +87,7 @@ _LEG: tuple[tuple[str, str, tuple[float, float, float], tuple[float, float], flo
     ("knee", "shank", (0, 1, 0), (0, 150), 250, 500, 50),
     ("ankle_flex", "foot", (0, 1, 0), (-30, 50), 200, 400, 40),
     ("ankle_inv", "foot", (-1, 0, 0), (-25, 35), 70, 200, 20),
-    ("toe", "toes", (0, 1, 0), (-60, 30), 30, 30, 3),
+    ("toe", "toes", (0, 1, 0), (-60, 30), 30, 150, 5),
 )
 
 

@@ -18,11 +18,15 @@ class HumanoidParams:
     ankle_height_m: float = 0.075
     hip_half_width_m: float = 0.09
     shoulder_half_width_m: float = 0.19
-    stance_half_width_m: float = 0.14
-    """Half the distance between the foot centres in the quiescent stance (shoulder width)."""
+    stance_half_width_m: float = 0.19
+    """Half the distance between the foot centres in the quiescent stance: the feet stand
+    under the shoulder joints (the paper's "feet placed at shoulder width")."""
     foot_width_m: float = 0.10
     stance_crouch_rad: float = 0.06
     """Hip flexion of the quiescent stance; the knee bends twice as much, the ankle dorsiflexes."""
+    stance_lean_rad: float = 0.035
+    """Forward lean of the whole body about the ankles, so the CoM stands ~3.5 cm ahead of
+    the ankle joints as in human quiet stance (Winter 2009)."""
     friction: float = 0.9
     timestep_s: float = 0.001
     armature_kgm2: float = 0.02

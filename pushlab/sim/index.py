@@ -33,6 +33,10 @@ class ModelIndex:
     """Per geom id: 0 left foot, 1 right foot, -1 any other geom."""
     qpos_slice: slice
     dof_slice: slice
+    sole_heel_x_m: float
+    sole_toe_x_m: float
+    """Heel and toe tip of the sole along the foot's x axis, from the ankle [m]."""
+    sole_half_width_m: float
     floor_geom: int
     foot_geoms: tuple[np.ndarray, np.ndarray]
     foot_body: tuple[int, int]
@@ -55,6 +59,7 @@ class ModelIndex:
         dof_adr = np.array([j.dofadr[0] for j in joints])
         actuator_ids = np.array([model.actuator(n).id for n in N.JOINT_NAMES])
         n = len(joints)
+        heel, toe, half_width = _sole_extent(model)
         contiguous = (np.array_equal([j.id for j in joints], np.arange(1, 1 + n))
                       and np.array_equal(qpos_adr, np.arange(7, 7 + n))
                       and np.array_equal(dof_adr, np.arange(6, 6 + n))
@@ -76,6 +81,9 @@ class ModelIndex:
             geom_foot_side=foot_side,
             qpos_slice=slice(7, 7 + n),
             dof_slice=slice(6, 6 + n),
+            sole_heel_x_m=heel,
+            sole_toe_x_m=toe,
+            sole_half_width_m=half_width,
             floor_geom=model.geom(N.FLOOR).id,
             foot_geoms=(feet[0], feet[1]),
             foot_body=(model.body(N.side_name("left", "foot")).id,
@@ -90,3 +98,13 @@ class ModelIndex:
     def joint_index(self, name: str) -> int:
         """Position of a joint in the controller's joint vectors."""
         return N.JOINT_NAMES.index(name)
+
+
+def _sole_extent(model: mujoco.MjModel) -> tuple[float, float, float]:
+    """Heel x, toe-tip x (in the foot frame, toes straight) and half width of the left sole."""
+    foot = model.geom(N.side_name("left", "foot_geom"))
+    toes = model.geom(N.side_name("left", "toes_geom"))
+    toe_origin = model.body(N.side_name("left", "toes")).pos[0]
+    heel = float(foot.pos[0] - foot.size[0])
+    toe = float(toe_origin + toes.pos[0] + toes.size[0])
+    return heel, toe, float(foot.size[1])

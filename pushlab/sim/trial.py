@@ -20,7 +20,7 @@ import numpy as np
 
 import pushlab
 from pushlab.control.registry import make_strategy
-from pushlab.control.stance import StanceController
+from pushlab.control.ankle import AnkleStrategy
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
 from pushlab.sim.episode import Episode, ModelInfo, Recorder
@@ -91,9 +91,10 @@ def stance_pose(variant: str) -> np.ndarray:
 def settled_state(variant: str) -> tuple[np.ndarray, float]:
     """The quiescent state (``mjSTATE_INTEGRATION`` vector, time reset to 0) and its pelvis z.
 
-    The keyframe is held by the stance controller for SETTLE_INITIAL_S, on a copy of the
-    model whose gravity ramps up over GRAVITY_RAMP_S (dropping the body onto its soles at
-    full gravity makes it bounce and the splayed feet slide inward).
+    The keyframe is held by the stance controller on a copy of the model whose gravity
+    ramps up over GRAVITY_RAMP_S (dropping the body onto its soles at full gravity makes it
+    bounce and the splayed feet slide); then the ankle strategy's CoM damping (Eq. 1, aimed
+    at the keyframe's CoM) removes the residual sway until SETTLE_INITIAL_S.
     """
     shared, qpos = load(variant)
     model = copy.copy(shared)
@@ -101,10 +102,14 @@ def settled_state(variant: str) -> tuple[np.ndarray, float]:
     data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
     state = SimState(model, data, ModelIndex.of(model))
-    ctrl = StanceController(stance_pose(variant))
+    ctrl = AnkleStrategy(stance_pose(variant))
+    ctrl.reset(state)
     g = shared.opt.gravity.copy()
+    ramp_steps = round(GRAVITY_RAMP_S / model.opt.timestep)
     for k in range(round(SETTLE_INITIAL_S / model.opt.timestep)):
-        model.opt.gravity[:] = g * min(1.0, k * model.opt.timestep / GRAVITY_RAMP_S)
+        model.opt.gravity[:] = g * min(1.0, k / ramp_steps)
+        if k == ramp_steps:
+            ctrl.activate(state)
         mujoco.mj_step1(model, data)
         state.refresh()
         data.ctrl[:] = ctrl.torques(state)

@@ -1,0 +1,123 @@
+"""Ground-reaction control through the stance legs (FIELD-NOTES; paper Eqs. 1-2, III-A).
+
+The joint torques that make the feet push on the ground with a chosen wrench:
+
+    τ = h - Σ_feet J_f(s_f)^T F_f,      F_f = w_f (f_x, f_y, M g),
+
+with h the torque that holds each joint's distal subtree against gravity, s_f the point
+where foot f pushes, and w_f its share of the load. For a hinge with anchor p and axis a,
+J_f^T F enters as a · ((s_f - p) × F), only for the joints on that foot's chain.
+
+With f = 0 and the combined CoP under the CoM this is gravity compensation by virtual
+forces (the stance controller). With a horizontal CoM force f (Eq. 1) the CoP moves to
+p = c - f h / (M g), which makes the reaction's moment about the CoM vanish, so the
+CoM is pushed without turning the body: this is Eq. 2 (τ_v = f × r for ankles, knees and
+hips) written as the Jacobian transpose of the ground reaction that realises f. The load
+is shared between the feet to put the CoP where it must be, so a sideways force shifts
+weight from one leg to the other instead of rolling one foot; points are clipped to the
+soles, so a demand the feet cannot meet saturates instead of lifting a heel or an edge.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pushlab.sim.state import SimState
+
+SOLE_MARGIN_M = 0.01
+"""How far inside a sole's edge the pushing point is kept."""
+
+
+@dataclass(frozen=True)
+class SupportSplit:
+    """How the feet push: load shares (left, right) and pushing points (2, 2) [m]."""
+
+    share: np.ndarray
+    point_xy: np.ndarray
+
+    @property
+    def cop_xy(self) -> np.ndarray:
+        """The combined centre of pressure of the split."""
+        return self.share @ self.point_xy
+
+
+def _cross_z(axis: np.ndarray, lever: np.ndarray) -> np.ndarray:
+    """(a × r)_z = a_x r_y - a_y r_x per row."""
+    return axis[:, 0] * lever[:, 1] - axis[:, 1] * lever[:, 0]
+
+
+def _clip_to_sole(state: SimState, side: int, point_xy: np.ndarray) -> np.ndarray:
+    """``point_xy`` moved inside foot ``side``'s sole (heel to toe tip, its width)."""
+    ix = state.ix
+    body = ix.foot_body[side]
+    origin = state.data.xpos[body, :2]
+    frame = state.data.xmat[body].reshape(3, 3)
+    fwd = frame[:2, 0] / max(np.linalg.norm(frame[:2, 0]), 1e-9)
+    left = np.array([-fwd[1], fwd[0]])
+    rel = point_xy - origin
+    x = min(max(rel @ fwd, ix.sole_heel_x_m + SOLE_MARGIN_M), ix.sole_toe_x_m - SOLE_MARGIN_M)
+    half = ix.sole_half_width_m - SOLE_MARGIN_M
+    y = min(max(rel @ left, -half), half)
+    return origin + x * fwd + y * left
+
+
+def split_for_cop(state: SimState, cop_xy: np.ndarray) -> SupportSplit:
+    """Load shares and pushing points whose combined CoP is ``cop_xy``, or the nearest
+    the feet on the ground can do.
+
+    With both feet down the share is the CoP's position along the right-to-left ankle
+    line (clipped to [0, 1]); both feet push at their ankle plus the CoP's offset from
+    that line, each clipped to its sole. One foot down carries everything.
+    """
+    left_down, right_down = state.feet_in_contact
+    if not (left_down or right_down):
+        return SupportSplit(np.zeros(2), np.tile(cop_xy, (2, 1)))
+    if left_down != right_down:
+        side = 0 if left_down else 1
+        share = np.array([1.0, 0.0]) if left_down else np.array([0.0, 1.0])
+        point = _clip_to_sole(state, side, cop_xy)
+        return SupportSplit(share, np.tile(point, (2, 1)))
+    left, right = state.foot_position(0)[:2], state.foot_position(1)[:2]
+    line = left - right
+    t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), 0.0, 1.0))
+    offset = cop_xy - (right + t * line)
+    points = np.array([_clip_to_sole(state, 0, left + offset),
+                       _clip_to_sole(state, 1, right + offset)])
+    return SupportSplit(np.array([t, 1.0 - t]), points)
+
+
+def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray) -> np.ndarray:
+    """Joint torques [N*m] for the ground reaction (w_f f, w_f M g) at each foot's point."""
+    d, ix = state.data, state.ix
+    axis = d.xaxis[ix.joint_slice]
+    anchor = d.xanchor[ix.joint_slice]
+    g = -state.model.opt.gravity[2]
+    tau = (g * ix.subtree_mass_kg) * _cross_z(axis, d.subtree_com[ix.joint_body_ids] - anchor)
+    leg = np.maximum(ix.leg_side, 0)
+    on_leg = (ix.leg_side >= 0) * split.share[leg]
+    lever = np.zeros((len(leg), 3))
+    lever[:, :2] = split.point_xy[leg]
+    lever -= anchor
+    force = np.empty((len(leg), 3))
+    force[:, 0], force[:, 1], force[:, 2] = force_xy_n[0], force_xy_n[1], g * ix.total_mass_kg
+    torque = np.cross(lever, force)
+    return tau - on_leg * np.einsum("ij,ij->i", axis, torque)
+
+
+def com_height_m(state: SimState) -> float:
+    """CoM height above the floor (z = 0)."""
+    return float(state.com[2])
+
+
+def cop_for_force(state: SimState, force_xy_n: np.ndarray) -> np.ndarray:
+    """The CoP that makes a horizontal CoM force with no moment about the CoM (LIPM)."""
+    weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
+    return state.com[:2] - force_xy_n * com_height_m(state) / weight
+
+
+def force_for_cop(state: SimState, cop_xy: np.ndarray) -> np.ndarray:
+    """The horizontal CoM force [N] that a CoP at ``cop_xy`` gives (inverse of the above)."""
+    weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
+    return (state.com[:2] - cop_xy) * weight / com_height_m(state)
