@@ -28,6 +28,9 @@ from pushlab.sim.state import SimState
 
 SOLE_MARGIN_M = 0.01
 """How far inside a sole's edge the pushing point is kept."""
+MIN_LOAD_SHARE = 0.15
+"""With both feet down, each carries at least this share of the weight: an in-place
+strategy must not unload a foot (a lift-off is a step, DESIGN.md "Recovered")."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +71,7 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray) -> SupportSplit:
     the feet on the ground can do.
 
     With both feet down the share is the CoP's position along the right-to-left ankle
-    line (clipped to [0, 1]); both feet push at their ankle plus the CoP's offset from
+    line (clipped to [MIN_LOAD_SHARE, 1 - MIN_LOAD_SHARE]); both feet push at their ankle plus the CoP's offset from
     that line, each clipped to its sole. One foot down carries everything.
     """
     left_down, right_down = state.feet_in_contact
@@ -81,7 +84,8 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray) -> SupportSplit:
         return SupportSplit(share, np.tile(point, (2, 1)))
     left, right = state.foot_position(0)[:2], state.foot_position(1)[:2]
     line = left - right
-    t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), 0.0, 1.0))
+    t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), MIN_LOAD_SHARE,
+                      1.0 - MIN_LOAD_SHARE))
     offset = cop_xy - (right + t * line)
     points = np.array([_clip_to_sole(state, 0, left + offset),
                        _clip_to_sole(state, 1, right + offset)])

@@ -1,0 +1,90 @@
+"""In-place strategies (paper III): what they add, when the hip switches phase, and that an
+in-place success keeps the feet where they were (checked from the MCAP log)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from pushlab.control import ankle as A
+from pushlab.log.mcap_log import read_mcap, write_mcap
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec, run_trial, stance_pose
+
+
+def _push(direction_deg: float, impulse_kgms: float) -> PushSpec:
+    return PushSpec(direction_deg, impulse_kgms / 0.2)
+
+
+@dataclass
+class _Index:
+    kp: np.ndarray = field(default_factory=lambda: np.full(30, 100.0))
+    total_mass_kg: float = 75.0
+
+    def joint_index(self, name: str) -> int:
+        from pushlab.model.names import JOINT_NAMES
+
+        return JOINT_NAMES.index(name)
+
+
+@dataclass
+class _State:
+    """Just what the hip strategy's phase logic reads."""
+
+    com_vel: np.ndarray
+    time_s: float = 0.0
+    com: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    ix: _Index = field(default_factory=_Index)
+
+
+def test_hip_yields_until_the_com_velocity_turns_then_regains_over_beta1() -> None:
+    hip = A.HipStrategy(stance_pose("nominal"))
+    state = _State(com_vel=np.array([0.4, 0.0, 0.0]))
+    hip.reset(state)
+    hip.activate(state)
+    flex = hip._hip_flex
+    assert hip.phase == "yield"
+    for t, v in ((0.1, 0.3), (0.2, 0.05)):
+        state.time_s, state.com_vel = t, np.array([v, 0.02, 0.0])
+        assert hip.kp_scale(state)[flex] == pytest.approx(A.HIP_YIELD_KP_FRACTION)
+    state.time_s, state.com_vel = 0.3, np.array([-0.001, 0.02, 0.0])
+    scale = hip.kp_scale(state)
+    assert hip.phase == "recovery" and scale[flex] == pytest.approx(A.HIP_YIELD_KP_FRACTION)
+    assert [e[0] for e in hip.events()] == ["hip_mode", "phase_switch"]
+    for dt, expected in ((A.HIP_REGAIN_S / 2, 0.6), (A.HIP_REGAIN_S, 1.0), (3 * A.HIP_REGAIN_S, 1.0)):
+        state.time_s = 0.3 + dt
+        assert hip.kp_scale(state)[flex] == pytest.approx(expected)
+    others = np.delete(np.arange(30), flex)
+    assert np.all(hip.kp_scale(state)[others] == 1.0)
+
+
+def test_hip_falls_back_to_the_ankle_strategy_for_other_than_forward_pushes() -> None:
+    hip = A.HipStrategy(stance_pose("nominal"))
+    state = _State(com_vel=np.array([-0.3, 0.1, 0.0]))
+    hip.reset(state)
+    hip.activate(state)
+    assert hip.phase == "ankle" and hip.kp_scale(state) is None
+    hip_run = run_trial(TrialSpec("hip", _push(180, 8)))
+    ankle_run = run_trial(TrialSpec("ankle", _push(180, 8)))
+    assert np.array_equal(hip_run.episode.qpos, ankle_run.episode.qpos)
+
+
+def test_the_ankle_strategy_recovers_what_the_stance_pd_does_not() -> None:
+    stance = run_trial(TrialSpec("stance", _push(0, 19))).record
+    ankle = run_trial(TrialSpec("ankle", _push(0, 19))).record
+    assert not stance["recovered"]
+    assert ankle["recovered"], ankle["failure_reason"]
+
+
+def test_in_place_success_never_moves_a_foot_per_the_log(tmp_path) -> None:
+    result = run_trial(TrialSpec("ankle", _push(0, 14)))
+    assert result.record["recovered"]
+    log = read_mcap(write_mcap(tmp_path / "ankle.mcap", result))
+    states = log.messages["/pushlab/state"]
+    for side in ("left", "right"):
+        pos = np.array([s["feet"][side]["pos_m"] for s in states])
+        assert np.linalg.norm(pos[:, :2] - pos[0, :2], axis=1).max() < 0.03
+        touching = [any(c["geom"].startswith(side) for c in s["contacts"]) for s in states]
+        assert all(touching)
