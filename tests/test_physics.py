@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from pushlab.control.pd import pd_torques
 from pushlab.control.support import (
     SupportSplit,
     cop_for_force,
@@ -15,7 +16,6 @@ from pushlab.control.support import (
     split_for_cop,
     support_torques,
 )
-from pushlab.control.pd import pd_torques
 from pushlab.model.builder import build_spec, load
 from pushlab.model.params import HumanoidParams
 from pushlab.sim import queries as Q

@@ -71,8 +71,9 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray) -> SupportSplit:
     the feet on the ground can do.
 
     With both feet down the share is the CoP's position along the right-to-left ankle
-    line (clipped to [MIN_LOAD_SHARE, 1 - MIN_LOAD_SHARE]); both feet push at their ankle plus the CoP's offset from
-    that line, each clipped to its sole. One foot down carries everything.
+    line, clipped to [MIN_LOAD_SHARE, 1 - MIN_LOAD_SHARE]; both feet push at their ankle
+    plus the CoP's offset from that line, each clipped to its sole. One foot down carries
+    everything.
     """
     left_down, right_down = state.feet_in_contact
     if not (left_down or right_down):

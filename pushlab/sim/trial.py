@@ -19,8 +19,8 @@ import mujoco
 import numpy as np
 
 import pushlab
-from pushlab.control.registry import make_strategy
 from pushlab.control.ankle import AnkleStrategy
+from pushlab.control.registry import make_strategy
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
 from pushlab.sim.episode import Episode, ModelInfo, Recorder
