@@ -5,10 +5,10 @@ name: single-step
 start: lift
 states:
   - name: lift
-    pose: {swing_hip_flex: 0.45, swing_knee: 0.9, swing_ankle_flex: -0.25}
-    until: {time_s: 0.2}
+    pose: {swing_hip_flex: 0.6, swing_knee: 1.0, swing_ankle_flex: -0.3}
+    until: {time_s: 0.12}
     next: place
   - name: place
-    pose: {swing_hip_flex: 0.3, swing_knee: 0.15, swing_ankle_flex: -0.15}
+    pose: {swing_hip_flex: 0.4, swing_knee: 0.1, swing_ankle_flex: -0.25}
     until: {swing_contact: true}
     next: null

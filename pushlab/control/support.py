@@ -66,16 +66,18 @@ def _clip_to_sole(state: SimState, side: int, point_xy: np.ndarray) -> np.ndarra
     return origin + x * fwd + y * left
 
 
-def split_for_cop(state: SimState, cop_xy: np.ndarray) -> SupportSplit:
+def split_for_cop(state: SimState, cop_xy: np.ndarray,
+                  feet_down: tuple[bool, bool] | None = None) -> SupportSplit:
     """Load shares and pushing points whose combined CoP is ``cop_xy``, or the nearest
     the feet on the ground can do.
 
     With both feet down the share is the CoP's position along the right-to-left ankle
     line, clipped to [MIN_LOAD_SHARE, 1 - MIN_LOAD_SHARE]; both feet push at their ankle
     plus the CoP's offset from that line, each clipped to its sole. One foot down carries
-    everything.
+    everything. ``feet_down`` overrides the sensed contacts (a stepping controller carries
+    the body on its stance foot while the swing foot is still touching).
     """
-    left_down, right_down = state.feet_in_contact
+    left_down, right_down = state.feet_in_contact if feet_down is None else feet_down
     if not (left_down or right_down):
         return SupportSplit(np.zeros(2), np.tile(cop_xy, (2, 1)))
     if left_down != right_down:

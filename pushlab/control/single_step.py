@@ -1,0 +1,181 @@
+"""Single- and double-step recovery (paper IV-A, IV-B) on a pose control graph.
+
+Phase 1, change of support: at reaction start the unloaded leg is chosen
+(:func:`pushlab.control.stepping.stepping_leg`) and the PCG (``configs/pcg``) drives it
+through its poses, with the controls c = (θs, θl) added to the swing hip's flexion and
+abduction. The stance leg carries the body (ground-reaction mapping, CoP under the CoM,
+clipped to the stance sole). Phase 2, on touchdown: the swing hip and knee kp drop to
+zero and regain linearly over β2 = 0.5 s, and the CoM velocity is damped (Eq. 1 with the
+damping term only). Phase 3, once the CoM is slower than γ = 0.15 m/s: the kinematic
+planner's upright pose over the current feet (straight knees) is reached over β3 = 0.5 s.
+Double step: after the first touchdown the trailing foot is brought next to the stepping
+foot by a second pass of the graph before Phase 2.
+
+Controls are looked up from the CoM velocity at reaction start (a
+:class:`~pushlab.search.controls.ControlTable`) or given explicitly (``controls``);
+pushes toward the left are served by mirroring the velocity (lateral symmetry, V).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pushlab.control.ankle import StanceController, com_force
+from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
+from pushlab.control.planner import upright_pose
+from pushlab.control.stepping import stepping_leg
+from pushlab.control.support import force_for_cop, split_for_cop, support_torques
+from pushlab.control.torso import pelvis_yaw, stance_hip_torques
+from pushlab.model import names as N
+from pushlab.model.params import HumanoidParams
+from pushlab.sim.state import SimState
+
+BETA2_S = 0.5
+"""Swing hip and knee kp regain over this time after touchdown (IV-B)."""
+GAMMA_MPS = 0.15
+"""CoM speed below which the return to upright starts (IV-B)."""
+BETA3_S = 0.5
+"""Duration of the return to the planned upright pose (IV-B)."""
+DAMPING_NSPM_PER_KG = 6.0
+"""Phase 2 CoM damping, kd / M [1/s] (Eq. 1, damping term only)."""
+PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
+
+
+class SteppingStrategy(StanceController):
+    """The single-step controller; ``steps=2`` makes it the double-step controller."""
+
+    name = "single-step"
+    in_place = False
+
+    def __init__(self, q_stance: np.ndarray, controls: tuple[float, float] | None = None,
+                 pcg: str = "single_step", steps: int = 1,
+                 params: HumanoidParams | None = None) -> None:
+        super().__init__(q_stance)
+        self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
+        self.fixed_controls = controls
+        self.steps = steps
+        self.params = params or HumanoidParams()
+        self.swing: str | None = None
+        self.runner: PcgRunner | None = None
+        self.controls = (0.0, 0.0)
+        self.targets = self.q_desired.copy()
+        self.touchdown_s = 0.0
+        self.upright_start_s = 0.0
+        self.upright_from = self.q_desired.copy()
+        self.upright_to = self.q_desired.copy()
+        self.steps_done = 0
+        self.airborne = False
+        self.yaw = 0.0
+        self._gain_joints = np.zeros(0, dtype=int)
+
+    # -- phase bookkeeping ----------------------------------------------------------------
+    def activate(self, state: SimState) -> None:
+        self.active = True
+        v = state.com_vel[:2].copy()
+        self.swing = stepping_leg(v, state.foot_position(0)[:2], state.foot_position(1)[:2])
+        self.controls = self._lookup(v)
+        self.yaw = pelvis_yaw(state)
+        self._start_swing(state)
+        self._events.append(("step_plan", {"swing": self.swing, "com_vel_mps": v.tolist(),
+                                           "controls_rad": list(self.controls)}))
+
+    def _lookup(self, com_vel_xy: np.ndarray) -> tuple[float, float]:
+        if self.fixed_controls is None:
+            raise ValueError("single-step needs controls=(theta_s, theta_l) or a control table")
+        return tuple(map(float, self.fixed_controls))  # type: ignore[return-value]
+
+    def _start_swing(self, state: SimState) -> None:
+        self.runner = PcgRunner(self.graph)
+        self.runner.start(state.time_s)
+        self.airborne = False
+        self._phase = f"swing-{self.swing}"
+        idx = state.ix.joint_index
+        self._gain_joints = np.array([idx(N.side_name(self.swing, j)) for j in
+                                      ("hip_flex", "hip_abd", "hip_rot", "knee")])
+
+    def _swing_down(self, state: SimState) -> bool:
+        """The swing foot touches the ground after having been in the air this swing."""
+        down = state.feet_in_contact[0 if self.swing == "left" else 1]
+        self.airborne = self.airborne or not down
+        return self.airborne and down
+
+    def _advance(self, state: SimState) -> None:
+        speed = float(np.linalg.norm(state.com_vel[:2]))
+        if self.runner is not None and not self.runner.finished:
+            if self.runner.update(state.time_s, self._swing_down(state), speed):
+                self._events.append(("pcg", {"state": self.runner.current or "end"}))
+            if self.runner.finished:
+                self._touchdown(state)
+            return
+        if self._phase == "damp" and speed < GAMMA_MPS:
+            self._start_upright(state)
+
+    def _touchdown(self, state: SimState) -> None:
+        side = 0 if self.swing == "left" else 1
+        self.steps_done += 1
+        self._events.append(("touchdown", {"side": self.swing, "step": self.steps_done,
+                                           "position_m": state.foot_position(side).tolist()}))
+        self.touchdown_s = state.time_s
+        if self.steps_done < self.steps:
+            self.swing = "left" if self.swing == "right" else "right"
+            self.controls = self._trailing_controls(state)
+            self._start_swing(state)
+            return
+        self._phase = "damp"
+        self.runner = None
+
+    def _trailing_controls(self, state: SimState) -> tuple[float, float]:
+        """Double step: aim the trailing foot next to the stepping foot (no extra search)."""
+        return (0.0, 0.0)
+
+    def _start_upright(self, state: SimState) -> None:
+        ankles = np.array([state.foot_position(0), state.foot_position(1)])
+        yaw = np.array([np.arctan2(state.data.xmat[b][3], state.data.xmat[b][0])
+                        for b in state.ix.foot_body])
+        base = dict(zip(N.JOINT_NAMES, self.q_desired, strict=True))
+        pose = upright_pose(self.params, ankles, yaw, base)
+        self.upright_from = self.targets.copy()
+        self.upright_to = np.array([pose.joints[n] for n in N.JOINT_NAMES])
+        self.upright_start_s = state.time_s
+        self._phase = "upright"
+        self._events.append(("upright", {}))
+
+    # -- torques --------------------------------------------------------------------------
+    def torques(self, state: SimState) -> np.ndarray:
+        if not self.active:
+            return super().torques(state)
+        self._advance(state)
+        ix = state.ix
+        kp = ix.kp.copy()
+        if self.runner is not None and not self.runner.finished:
+            st = self.runner.state()
+            self.targets = self._swing_targets(st.pose if st else {})
+        elif self._phase == "upright":
+            frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
+            self.targets = (1 - frac) * self.upright_from + frac * self.upright_to
+        if self._phase in ("damp", "upright"):
+            ramp = min(1.0, (state.time_s - self.touchdown_s) / BETA2_S)
+            kp[self._gain_joints] *= ramp
+        tau = (kp * (self.targets - state.q) - ix.kd * state.qdot)
+        if self._phase.startswith("swing"):
+            stance_only = (self.swing == "right", self.swing == "left")
+            split = split_for_cop(state, state.com[:2], feet_down=stance_only)
+            stance = "left" if self.swing == "right" else "right"
+            return stance_hip_torques(state, tau + support_torques(state, split, np.zeros(2)),
+                                      stance, self.yaw)
+        mass = ix.total_mass_kg
+        f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
+        split = split_for_cop(state, state.com[:2] - f * state.com[2] / (mass * 9.81))
+        return tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
+
+    def _swing_targets(self, pose: dict[str, float]) -> np.ndarray:
+        targets = self.q_desired.copy()
+        bound = bind_pose(pose, self.swing)
+        theta_s, theta_l = self.controls
+        for name, value in bound.items():
+            targets[N.JOINT_NAMES.index(name)] = value
+        targets[N.JOINT_NAMES.index(N.side_name(self.swing, "hip_flex"))] += theta_s
+        targets[N.JOINT_NAMES.index(N.side_name(self.swing, "hip_abd"))] += theta_l
+        return targets

@@ -1,0 +1,105 @@
+"""Where to step, found offline and served online (paper IV-A, V).
+
+Offline: for each sample push, a dense grid over the swing-hip controls c = (θs, θl) is
+simulated and the most robust successful cell is kept: the cell of the largest connected
+successful region that lies deepest inside it (largest distance to any failure). Each
+sample records the CoM velocity v_i measured when the push ends, before the controller
+acts. Online: a thin-plate-spline surface c(v) through the samples (scipy
+``RBFInterpolator``, kernel ``thin_plate_spline``); pushes toward the left are mirrored
+into the right half-plane by lateral symmetry (joint angles are anatomical on both sides,
+so the controls carry over to the mirrored leg unchanged).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+from scipy.interpolate import RBFInterpolator
+
+import pushlab
+
+TABLE_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class ControlSample:
+    """One searched push: its CoM velocity at push end and the controls that recover it."""
+
+    direction_deg: float
+    impulse_kgms: float
+    com_vel_mps: tuple[float, float]
+    controls_rad: tuple[float, float]
+    success_fraction: float
+    """Share of the grid that recovered (a robustness indicator)."""
+    region_cells: int
+    """Size of the connected successful region the controls were taken from."""
+
+
+@dataclass
+class ControlTable:
+    """A versioned set of samples and the thin-plate-spline surface through them."""
+
+    strategy: str
+    variant: str
+    samples: list[ControlSample]
+    grid_s_rad: list[float] = field(default_factory=list)
+    grid_l_rad: list[float] = field(default_factory=list)
+    pushlab_version: str = pushlab.__version__
+    format: int = TABLE_FORMAT
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(asdict(self), indent=2) + "\n")
+        return path
+
+    @staticmethod
+    def load(path: str | Path) -> ControlTable:
+        raw = json.loads(Path(path).read_text())
+        if raw.get("format") != TABLE_FORMAT:
+            raise ValueError(f"{path}: control table format {raw.get('format')} is not "
+                             f"{TABLE_FORMAT}")
+        samples = [ControlSample(s["direction_deg"], s["impulse_kgms"], tuple(s["com_vel_mps"]),
+                                 tuple(s["controls_rad"]), s["success_fraction"],
+                                 s["region_cells"]) for s in raw["samples"]]
+        return ControlTable(raw["strategy"], raw["variant"], samples, raw["grid_s_rad"],
+                            raw["grid_l_rad"], raw["pushlab_version"], raw["format"])
+
+    def surface(self) -> Callable[[np.ndarray], np.ndarray]:
+        """c(v) for (N, 2) velocities in the right half-plane (v_y <= 0)."""
+        v = np.array([s.com_vel_mps for s in self.samples], dtype=float)
+        c = np.array([s.controls_rad for s in self.samples], dtype=float)
+        if len(v) < 3 or np.linalg.matrix_rank(v - v.mean(axis=0)) < 2:
+            return RBFInterpolator(v, c, kernel="linear", degree=0)
+        return RBFInterpolator(v, c, kernel="thin_plate_spline")
+
+    def lookup(self, com_vel_xy: np.ndarray) -> tuple[float, float]:
+        """The controls for a CoM velocity; left pushes are mirrored (v_y -> -v_y)."""
+        vx, vy = float(com_vel_xy[0]), float(com_vel_xy[1])
+        theta_s, theta_l = self.surface()(np.array([[vx, -abs(vy)]]))[0]
+        return float(theta_s), float(theta_l)
+
+
+def robust_cell(success: np.ndarray) -> tuple[tuple[int, int], int] | None:
+    """The most robust cell of a success grid, and the size of its region (None if none).
+
+    Largest 4-connected region of successes; within it, the cell farthest from any
+    failure or the grid border (Euclidean distance transform), ties going to the cell
+    nearest the region's centroid.
+    """
+    labels, n = ndimage.label(success)
+    if n == 0:
+        return None
+    sizes = ndimage.sum(success, labels, index=range(1, n + 1))
+    best = int(np.argmax(sizes)) + 1
+    region = labels == best
+    depth = np.where(region, ndimage.distance_transform_edt(np.pad(region, 1))[1:-1, 1:-1], -1)
+    deepest = np.argwhere(depth == depth.max())
+    centroid = np.argwhere(region).mean(axis=0)
+    cell = deepest[np.argmin(np.linalg.norm(deepest - centroid, axis=1))]
+    return (int(cell[0]), int(cell[1])), int(sizes[best - 1])
