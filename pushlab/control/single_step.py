@@ -11,9 +11,13 @@ planner's upright pose over the current feet (straight knees) is reached over β
 Double step: after the first touchdown the trailing foot is brought next to the stepping
 foot by a second pass of the graph before Phase 2.
 
-Controls are looked up from the CoM velocity at reaction start (a
-:class:`~pushlab.search.controls.ControlTable`) or given explicitly (``controls``);
-pushes toward the left are served by mirroring the velocity (lateral symmetry, V).
+Controls are looked up from the CoM velocity at reaction start in a
+:class:`~pushlab.search.controls.ControlTable` (``table``) or given explicitly
+(``controls``); pushes toward the left are served by mirroring the velocity (V).
+
+Status: a prototype (issue 4 open). It recovers some forward pushes, but the body falls
+toward the swing side during the single-support phase; the PCG timing and the search
+still need work before the strategy is registered.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ from pushlab.control.support import force_for_cop, split_for_cop, support_torque
 from pushlab.control.torso import pelvis_yaw, stance_hip_torques
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
+from pushlab.search.controls import ControlTable
 from pushlab.sim.state import SimState
 
 BETA2_S = 0.5
@@ -50,11 +55,14 @@ class SteppingStrategy(StanceController):
     in_place = False
 
     def __init__(self, q_stance: np.ndarray, controls: tuple[float, float] | None = None,
-                 pcg: str = "single_step", steps: int = 1,
+                 table: str | None = None, pcg: str = "single_step", steps: int = 1,
                  params: HumanoidParams | None = None) -> None:
         super().__init__(q_stance)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
+        if (controls is None) == (table is None):
+            raise ValueError("a stepping strategy needs exactly one of controls=(θs, θl) or table=PATH")
         self.fixed_controls = controls
+        self.table = None if table is None else ControlTable.load(table)
         self.steps = steps
         self.params = params or HumanoidParams()
         self.swing: str | None = None
@@ -82,9 +90,10 @@ class SteppingStrategy(StanceController):
                                            "controls_rad": list(self.controls)}))
 
     def _lookup(self, com_vel_xy: np.ndarray) -> tuple[float, float]:
-        if self.fixed_controls is None:
-            raise ValueError("single-step needs controls=(theta_s, theta_l) or a control table")
-        return tuple(map(float, self.fixed_controls))  # type: ignore[return-value]
+        if self.table is not None:
+            return self.table.lookup(com_vel_xy)
+        theta_s, theta_l = self.fixed_controls  # type: ignore[misc]
+        return float(theta_s), float(theta_l)
 
     def _start_swing(self, state: SimState) -> None:
         self.runner = PcgRunner(self.graph)
