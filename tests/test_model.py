@@ -65,11 +65,17 @@ def test_feet_are_flat_soles_of_human_size(model: mujoco.MjModel) -> None:
     assert model.site(N.CHEST_SITE).bodyid[0] == model.body(N.THORAX).id
 
 
-def test_stance_keyframe_rests_soles_flat_on_the_floor() -> None:
+def _keyframe() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The nominal model posed in its stance keyframe (kinematics only)."""
     model, qpos = load("nominal")
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(model, data)
+    return model, data
+
+
+def test_stance_keyframe_rests_soles_flat_on_the_floor() -> None:
+    model, data = _keyframe()
     for side in N.SIDES:
         fid = model.geom(N.side_name(side, "foot_geom")).id
         up = data.geom_xmat[fid].reshape(3, 3)[:, 2]
@@ -81,10 +87,7 @@ def test_stance_keyframe_rests_soles_flat_on_the_floor() -> None:
 
 
 def test_model_is_left_right_mirror_symmetric() -> None:
-    model, qpos = load("nominal")
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    mujoco.mj_kinematics(model, data)
+    model, data = _keyframe()
     for seg in N.SEGMENTS_PER_SIDE:
         left, right = (model.body(N.side_name(s, seg)).id for s in N.SIDES)
         assert data.xpos[right] == pytest.approx(data.xpos[left] * [1, -1, 1], abs=1e-12)

@@ -30,21 +30,26 @@ def _randomise(model: mujoco.MjModel, data: mujoco.MjData, seed: int) -> None:
     mujoco.mj_forward(model, data)
 
 
-def test_com_jacobian_matches_finite_differences(model, ix, settled) -> None:
-    _randomise(model, settled, 1)
-    jac = Q.com_jacobian(model, settled, ix)
-    eps = 1e-6
-    numeric = np.zeros_like(jac)
-    base = Q.com_position(settled, ix)
+def _fd_jacobian(model, qpos: np.ndarray, point_of) -> np.ndarray:
+    """3 x nv Jacobian of ``point_of(data)`` (after kinematics) by finite differences of qpos."""
+    eps = 1e-7
     probe = mujoco.MjData(model)
-    for i in range(model.nv):
-        dq = np.zeros(model.nv)
-        dq[i] = eps
-        probe.qpos[:] = settled.qpos
+
+    def at(dq: np.ndarray) -> np.ndarray:
+        probe.qpos[:] = qpos
         mujoco.mj_integratePos(model, probe.qpos, dq, 1.0)
         mujoco.mj_kinematics(model, probe)
         mujoco.mj_comPos(model, probe)
-        numeric[:, i] = (probe.subtree_com[ix.pelvis_body] - base) / eps
+        return np.array(point_of(probe))
+
+    base = at(np.zeros(model.nv))
+    return np.column_stack([(at(eps * np.eye(model.nv)[i]) - base) / eps for i in range(model.nv)])
+
+
+def test_com_jacobian_matches_finite_differences(model, ix, settled) -> None:
+    _randomise(model, settled, 1)
+    jac = Q.com_jacobian(model, settled, ix)
+    numeric = _fd_jacobian(model, settled.qpos, lambda d: d.subtree_com[ix.pelvis_body])
     assert jac == pytest.approx(numeric, abs=1e-5)
 
 
@@ -77,22 +82,9 @@ def test_pd_equals_mujoco_position_actuator() -> None:
 
 def _foot_point_jacobian_fd(model, data, body: int, point: np.ndarray) -> np.ndarray:
     """3 x nv Jacobian of a point fixed to ``body``, by finite differences of qpos."""
-    base = mujoco.MjData(model)
-    base.qpos[:] = data.qpos
-    mujoco.mj_kinematics(model, base)
-    local = base.xmat[body].reshape(3, 3).T @ (point - base.xpos[body])
-    jac = np.zeros((3, model.nv))
-    eps = 1e-7
-    probe = mujoco.MjData(model)
-    for i in range(model.nv):
-        dq = np.zeros(model.nv)
-        dq[i] = eps
-        probe.qpos[:] = data.qpos
-        mujoco.mj_integratePos(model, probe.qpos, dq, 1.0)
-        mujoco.mj_kinematics(model, probe)
-        moved = probe.xpos[body] + probe.xmat[body].reshape(3, 3) @ local
-        jac[:, i] = (moved - point) / eps
-    return jac
+    local = data.xmat[body].reshape(3, 3).T @ (point - data.xpos[body])
+    return _fd_jacobian(model, data.qpos,
+                        lambda d: d.xpos[body] + d.xmat[body].reshape(3, 3) @ local)
 
 
 def test_support_torques_are_jacobian_transpose_of_the_ground_reaction(model, ix, settled) -> None:

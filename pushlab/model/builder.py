@@ -151,39 +151,34 @@ class _Builder:
             self.leg(pelvis, side, s)
         return self.spec
 
+    def limb(self, parent, name: str, pos, seg_key: str, radius_m: float, top_inset_m: float,
+             bottom_m: float):
+        """A hanging limb segment: body, its hinges, and a capsule from the joint down to
+        ``bottom_m`` below it (CoM at de Leva's fraction of the segment length)."""
+        seg_len = self.geo.length_m[seg_key]
+        b = self.body(parent, name, pos, seg_key, (0, 0, -DE_LEVA_MALE[seg_key].com_frac * seg_len))
+        self.hinges(b)
+        self.geom(b, f"{name}_geom", mujoco.mjtGeom.mjGEOM_CAPSULE, (radius_m,),
+                  fromto=(0, 0, -top_inset_m, 0, 0, -bottom_m))
+        return b
+
     def arm(self, thorax, side: str, s: float) -> None:
         L = self.geo.length_m
         nm = lambda seg: N.side_name(side, seg)  # noqa: E731
-        ua = self.body(thorax, nm("upper_arm"), (0, s * self.p.shoulder_half_width_m,
-                                                 0.85 * L["upper_trunk"]), "upper_arm",
-                       (0, 0, -DE_LEVA_MALE["upper_arm"].com_frac * L["upper_arm"]))
-        self.hinges(ua)
-        self.geom(ua, nm("upper_arm_geom"), mujoco.mjtGeom.mjGEOM_CAPSULE, (0.045,),
-                  fromto=(0, 0, -0.03, 0, 0, -L["upper_arm"] + 0.02))
-        fa = self.body(ua, nm("forearm"), (0, 0, -L["upper_arm"]), "forearm",
-                       (0, 0, -DE_LEVA_MALE["forearm"].com_frac * L["forearm"]))
-        self.hinges(fa)
-        self.geom(fa, nm("forearm_geom"), mujoco.mjtGeom.mjGEOM_CAPSULE, (0.035,),
-                  fromto=(0, 0, -0.02, 0, 0, -L["forearm"] + 0.02))
-        hand = self.body(fa, nm("hand"), (0, 0, -L["forearm"]), "hand",
-                         (0, 0, -DE_LEVA_MALE["hand"].com_frac * L["hand"]))
-        self.hinges(hand)
-        self.geom(hand, nm("hand_geom"), mujoco.mjtGeom.mjGEOM_CAPSULE, (0.03,),
-                  fromto=(0, 0, -0.03, 0, 0, -0.16))
+        shoulder = (0, s * self.p.shoulder_half_width_m, 0.85 * L["upper_trunk"])
+        ua = self.limb(thorax, nm("upper_arm"), shoulder, "upper_arm", 0.045, 0.03,
+                       L["upper_arm"] - 0.02)
+        fa = self.limb(ua, nm("forearm"), (0, 0, -L["upper_arm"]), "forearm", 0.035, 0.02,
+                       L["forearm"] - 0.02)
+        self.limb(fa, nm("hand"), (0, 0, -L["forearm"]), "hand", 0.03, 0.03, 0.16)
 
     def leg(self, pelvis, side: str, s: float) -> None:
         L, p = self.geo.length_m, self.p
         nm = lambda seg: N.side_name(side, seg)  # noqa: E731
-        thigh = self.body(pelvis, nm("thigh"), (0, s * p.hip_half_width_m, 0), "thigh",
-                          (0, 0, -DE_LEVA_MALE["thigh"].com_frac * L["thigh"]))
-        self.hinges(thigh)
-        self.geom(thigh, nm("thigh_geom"), mujoco.mjtGeom.mjGEOM_CAPSULE, (0.065,),
-                  fromto=(0, 0, -0.08, 0, 0, -L["thigh"] + 0.05))
-        shank = self.body(thigh, nm("shank"), (0, 0, -L["thigh"]), "shank",
-                          (0, 0, -DE_LEVA_MALE["shank"].com_frac * L["shank"]))
-        self.hinges(shank)
-        self.geom(shank, nm("shank_geom"), mujoco.mjtGeom.mjGEOM_CAPSULE, (0.05,),
-                  fromto=(0, 0, -0.04, 0, 0, -L["shank"] + 0.09))
+        thigh = self.limb(pelvis, nm("thigh"), (0, s * p.hip_half_width_m, 0), "thigh", 0.065,
+                          0.08, L["thigh"] - 0.05)
+        shank = self.limb(thigh, nm("shank"), (0, 0, -L["thigh"]), "shank", 0.05, 0.04,
+                          L["shank"] - 0.09)
         foot_len = L["foot"]
         heel_x = -_HEEL_BEHIND_ANKLE_FRAC * foot_len
         mtp_x = heel_x + _REAR_FOOT_SHARE_OF_LENGTH * foot_len
