@@ -10,9 +10,12 @@ import pytest
 
 from pushlab.control.pd import pd_torques
 from pushlab.control.support import (
+    LOAD_FEEDBACK_GAIN,
+    MIN_MEASURED_LOAD_SHARE,
     SupportSplit,
     cop_for_force,
     force_for_cop,
+    regulate_load,
     split_for_cop,
     support_torques,
 )
@@ -118,6 +121,29 @@ def test_cop_split_realises_the_cop_and_the_force_inverts(model, ix, settled) ->
     assert force_for_cop(state, cop) == pytest.approx(force)
     reachable = split_for_cop(state, cop)
     assert reachable.cop_xy == pytest.approx(cop, abs=1e-12)
+
+
+def test_load_regulation_raises_only_an_unloaded_foot(model, ix, settled) -> None:
+    state = SimState(model, settled, ix)
+    split = SupportSplit(np.array([0.3, 0.7]), np.array([[0.0, 0.19], [0.0, -0.19]]))
+    assert regulate_load(state, split) is split
+    weight = ix.total_mass_kg * ix.gravity_mps2
+    state.foot_load_n = np.array([0.5, 0.5]) * weight
+    assert regulate_load(state, split).share == pytest.approx(split.share)
+    state.foot_load_n = np.array([0.05, 0.95]) * weight
+    raised = 0.3 + LOAD_FEEDBACK_GAIN * (MIN_MEASURED_LOAD_SHARE - 0.05)
+    regulated = regulate_load(state, split)
+    assert regulated.share == pytest.approx(np.array([raised, 0.7]) / (raised + 0.7))
+    assert np.array_equal(regulated.point_xy, split.point_xy)
+
+
+def test_contact_sensing_sums_each_foot(model, ix, settled) -> None:
+    state = SimState(model, settled, ix)
+    mujoco.mj_forward(model, settled)
+    geoms, _, force = Q.ground_contacts(settled, ix)
+    state.sense_contacts(geoms, force)
+    assert state.foot_load_n.sum() == pytest.approx(force.sum())
+    assert (state.foot_load_n > 0).all()
 
 
 def test_cop_beyond_the_toes_is_clipped_to_the_sole(model, ix, settled) -> None:

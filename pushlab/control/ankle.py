@@ -3,7 +3,13 @@
 Ankle: a virtual CoM force f = kp (p_desired - p) - kd ṗ (Eq. 1), realised through the
 stance legs as the ground reaction that pushes the CoM with f (Eq. 2 as a Jacobian
 transpose, :mod:`pushlab.control.support`). Gains are a critically damped mass-spring on
-the whole-body CoM: kp = M ω², kd = 2 ζ M ω, ω = 3 rad/s, ζ = 1.
+the whole-body CoM: kp = M ω², kd = 2 ζ M ω, ω = 3 rad/s, ζ = 1. Departure from III-A:
+the load split that places the CoP for f is regulated on the measured foot loads
+(:func:`pushlab.control.support.regulate_load`), and the force realised is the one that
+regulated CoP gives with no moment about the CoM. A sideways push leaves the far foot
+nearly unloaded by the body's roll; the open-loop split would shift the CoP further
+toward the near foot and lift the far one (a step), whereas the regulated one presses
+it down and trades part of f for keeping both feet on the floor.
 
 Hip: the same plus the hip/ankle synergy τ_v-hip = s τ_v-ankle (s = 3) and a hip that
 yields: hip flexion kp at 20 % until the CoM velocity has turned by more than 90°
@@ -20,6 +26,7 @@ from pushlab.control.support import (
     SupportSplit,
     cop_for_force,
     force_for_cop,
+    regulate_load,
     split_for_cop,
     support_torques,
 )
@@ -50,7 +57,8 @@ class StanceController:
 
     Gains are the joint table's ``kp``/``kd``; the weight is carried with the combined
     CoP under the CoM (:func:`pushlab.control.support.support_torques` with f = 0).
-    Subclasses add a CoM force after ``activate``.
+    Subclasses add a CoM force after ``activate``; its split is regulated on the measured
+    foot loads (:func:`pushlab.control.support.regulate_load`), the stance split is not.
     """
 
     name = "stance"
@@ -89,7 +97,7 @@ class StanceController:
         if force is None:
             split = split_for_cop(state, state.com[:2])
             return tau + support_torques(state, split, np.zeros(2))
-        split = split_for_cop(state, cop_for_force(state, force))
+        split = regulate_load(state, split_for_cop(state, cop_for_force(state, force)))
         tau += support_torques(state, split, force_for_cop(state, split.cop_xy))
         return tau + self.extra_torques(state, force, split)
 
@@ -103,8 +111,9 @@ class StanceController:
 
 
 class AnkleStrategy(StanceController):
-    """Stance plus the Eq. 1 CoM force after reaction start; ``p_desired`` is the CoM of
-    the quiescent stance, remembered at ``reset``."""
+    """Stance plus the Eq. 1 CoM force after reaction start, its load split regulated on
+    the measured foot loads (module docstring); ``p_desired`` is the CoM of the quiescent
+    stance, remembered at ``reset``."""
 
     name = "ankle"
 

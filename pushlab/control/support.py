@@ -16,6 +16,13 @@ hips) written as the Jacobian transpose of the ground reaction that realises f. 
 is shared between the feet to put the CoP where it must be, so a sideways force shifts
 weight from one leg to the other instead of rolling one foot; points are clipped to the
 soles, so a demand the feet cannot meet saturates instead of lifting a heel or an edge.
+
+The mapping is static, so in double support the loads the feet actually carry are set by
+the body's momentum, not by the split: after a sideways push the roll momentum leaves the
+far foot at a few tens of newtons while the split asks it for hundreds.
+:func:`regulate_load` closes that loop on the measured foot loads (a departure from the
+paper, whose Eq. 2 is open loop): a stance foot carrying too little is commanded more, so
+its leg presses it down rather than letting the rolling pelvis lift it.
 """
 
 from __future__ import annotations
@@ -31,6 +38,11 @@ SOLE_MARGIN_M = 0.01
 MIN_LOAD_SHARE = 0.15
 """With both feet down, each carries at least this share of the weight: an in-place
 strategy must not unload a foot (a lift-off is a step, DESIGN.md "Recovered")."""
+MIN_MEASURED_LOAD_SHARE = 0.25
+"""Below this measured share of the weight a stance foot's commanded share is raised
+(:func:`regulate_load`); quiet stance (0.5 each) leaves it idle."""
+LOAD_FEEDBACK_GAIN = 5.0
+"""Commanded share added per unit of measured share below MIN_MEASURED_LOAD_SHARE."""
 
 
 @dataclass(frozen=True)
@@ -93,6 +105,24 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray,
     points = np.array([_clip_to_sole(state, 0, left + offset),
                        _clip_to_sole(state, 1, right + offset)])
     return SupportSplit(np.array([t, 1.0 - t]), points)
+
+
+def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
+    """``split`` with each foot's share raised by LOAD_FEEDBACK_GAIN times its measured
+    load deficit below MIN_MEASURED_LOAD_SHARE of the weight, renormalised to sum 1.
+
+    Only with both feet down and a measurement (``state.foot_load_n``); the pushing
+    points stay, so the combined CoP moves toward the unloaded foot. Physiologically this
+    is load feedback from the legs' force receptors (Duysens, Clarac & Cruse, Physiol.
+    Rev. 80:83-133, 2000).
+    """
+    load = state.foot_load_n
+    if load is None or not all(state.feet_in_contact):
+        return split
+    weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
+    deficit = np.maximum(0.0, MIN_MEASURED_LOAD_SHARE - load / weight)
+    share = split.share + LOAD_FEEDBACK_GAIN * deficit
+    return SupportSplit(share / share.sum(), split.point_xy)
 
 
 def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray) -> np.ndarray:

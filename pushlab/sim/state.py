@@ -16,17 +16,26 @@ class SimState:
     """Model, data and indices, with per-step cached queries.
 
     ``refresh`` must be called once per physics step after ``mj_step1`` so the cached
-    CoM velocity and contacts belong to the current state.
+    CoM velocity and contacts belong to the current state; ``sense_contacts`` after each
+    constraint solve sets the measured foot loads.
     """
 
     model: mujoco.MjModel
     data: mujoco.MjData
     ix: ModelIndex
+    foot_load_n: np.ndarray | None = None
+    """(left, right) floor normal force [N] from the last constraint solve (the previous
+    step, as a load sensor reads it); None until ``sense_contacts`` is called."""
     _cache: dict = field(default_factory=dict, repr=False)
 
     def refresh(self) -> None:
         """Forget the cached queries (the state has changed)."""
         self._cache.clear()
+
+    def sense_contacts(self, geoms: np.ndarray, force_n: np.ndarray) -> None:
+        """Record the foot loads of solved floor contacts (:func:`Q.ground_contacts`)."""
+        side = self.ix.geom_foot_side[geoms]
+        self.foot_load_n = np.array([force_n[side == s].sum() for s in (0, 1)])
 
     @property
     def time_s(self) -> float:

@@ -114,6 +114,8 @@ def settled_state(variant: str) -> tuple[np.ndarray, float]:
         state.refresh()
         data.ctrl[:] = ctrl.torques(state)
         mujoco.mj_step2(model, data)
+        geoms, _, force = Q.ground_contacts(data, state.ix)
+        state.sense_contacts(geoms, force)
     data.time = 0.0
     vec = np.zeros(mujoco.mj_stateSize(model, _STATE_SPEC))
     mujoco.mj_getState(model, data, vec, _STATE_SPEC)
@@ -164,6 +166,7 @@ def simulate(spec: TrialSpec) -> tuple[Episode, float]:
         mujoco.mj_step2(model, data)
         contacts = Q.ground_contacts(data, ix)
         rec.contacts(*contacts)
+        state.sense_contacts(contacts[0], contacts[2])
         if bad_qacc.number > 0:
             unstable = True
             break
