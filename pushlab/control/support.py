@@ -67,15 +67,16 @@ def _clip_to_sole(state: SimState, side: int, point_xy: np.ndarray) -> np.ndarra
     """``point_xy`` moved inside foot ``side``'s sole (heel to toe tip, its width)."""
     ix = state.ix
     body = ix.foot_body[side]
-    origin = state.data.xpos[body, :2]
-    frame = state.data.xmat[body].reshape(3, 3)
-    fwd = frame[:2, 0] / max(np.linalg.norm(frame[:2, 0]), 1e-9)
-    left = np.array([-fwd[1], fwd[0]])
-    rel = point_xy - origin
-    x = min(max(rel @ fwd, ix.sole_heel_x_m + SOLE_MARGIN_M), ix.sole_toe_x_m - SOLE_MARGIN_M)
+    ox, oy = state.data.xpos[body, 0], state.data.xpos[body, 1]
+    frame = state.data.xmat[body]
+    fx, fy = frame[0], frame[3]
+    norm = max((fx * fx + fy * fy) ** 0.5, 1e-9)
+    fx, fy = fx / norm, fy / norm
+    rx, ry = point_xy[0] - ox, point_xy[1] - oy
+    x = min(max(rx * fx + ry * fy, ix.sole_heel_x_m + SOLE_MARGIN_M), ix.sole_toe_x_m - SOLE_MARGIN_M)
     half = ix.sole_half_width_m - SOLE_MARGIN_M
-    y = min(max(rel @ left, -half), half)
-    return origin + x * fwd + y * left
+    y = min(max(-rx * fy + ry * fx, -half), half)
+    return np.array([ox + x * fx - y * fy, oy + x * fy + y * fx])
 
 
 def split_for_cop(state: SimState, cop_xy: np.ndarray,
@@ -126,7 +127,11 @@ def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
 
 
 def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray) -> np.ndarray:
-    """Joint torques [N*m] for the ground reaction (w_f f, w_f M g) at each foot's point."""
+    """Joint torques [N*m] for the ground reaction (w_f f, w_f M g) at each foot's point.
+
+    a · (r × F) is written out as F · (a × r) with the cross product by components (this
+    runs every physics step).
+    """
     d, ix = state.data, state.ix
     axis = d.xaxis[ix.joint_slice]
     anchor = d.xanchor[ix.joint_slice]
@@ -134,13 +139,12 @@ def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray
     tau = (g * ix.subtree_mass_kg) * _cross_z(axis, d.subtree_com[ix.joint_body_ids] - anchor)
     leg = np.maximum(ix.leg_side, 0)
     on_leg = (ix.leg_side >= 0) * split.share[leg]
-    lever = np.zeros((len(leg), 3))
-    lever[:, :2] = split.point_xy[leg]
-    lever -= anchor
-    force = np.empty((len(leg), 3))
-    force[:, 0], force[:, 1], force[:, 2] = force_xy_n[0], force_xy_n[1], g * ix.total_mass_kg
-    torque = np.cross(lever, force)
-    return tau - on_leg * np.einsum("ij,ij->i", axis, torque)
+    point = split.point_xy[leg]
+    rx, ry, rz = point[:, 0] - anchor[:, 0], point[:, 1] - anchor[:, 1], -anchor[:, 2]
+    ax, ay, az = axis[:, 0], axis[:, 1], axis[:, 2]
+    fx, fy, fz = force_xy_n[0], force_xy_n[1], g * ix.total_mass_kg
+    moment = fx * (ay * rz - az * ry) + fy * (az * rx - ax * rz) + fz * (ax * ry - ay * rx)
+    return tau - on_leg * moment
 
 
 def com_height_m(state: SimState) -> float:
