@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from pushlab.control import ankle as A
+from pushlab.control import hip as H
 from pushlab.log.mcap_log import read_mcap, write_mcap
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial, stance_pose
@@ -40,7 +40,7 @@ class _State:
 
 
 def test_hip_yields_until_the_com_velocity_turns_then_regains_over_beta1() -> None:
-    hip = A.HipStrategy(stance_pose("nominal"))
+    hip = H.HipStrategy(stance_pose("nominal"))
     state = _State(com_vel=np.array([0.4, 0.0, 0.0]))
     hip.reset(state)
     hip.activate(state)
@@ -48,12 +48,12 @@ def test_hip_yields_until_the_com_velocity_turns_then_regains_over_beta1() -> No
     assert hip.phase == "yield"
     for t, v in ((0.1, 0.3), (0.2, 0.05)):
         state.time_s, state.com_vel = t, np.array([v, 0.02, 0.0])
-        assert hip.kp_scale(state)[flex] == pytest.approx(A.HIP_YIELD_KP_FRACTION)
+        assert hip.kp_scale(state)[flex] == pytest.approx(H.HIP_YIELD_KP_FRACTION)
     state.time_s, state.com_vel = 0.3, np.array([-0.001, 0.02, 0.0])
     scale = hip.kp_scale(state)
-    assert hip.phase == "recovery" and scale[flex] == pytest.approx(A.HIP_YIELD_KP_FRACTION)
+    assert hip.phase == "recovery" and scale[flex] == pytest.approx(H.HIP_YIELD_KP_FRACTION)
     assert [e[0] for e in hip.events()] == ["hip_mode", "phase_switch"]
-    for dt, expected in ((A.HIP_REGAIN_S / 2, 0.6), (A.HIP_REGAIN_S, 1.0), (3 * A.HIP_REGAIN_S, 1.0)):
+    for dt, expected in ((H.HIP_REGAIN_S / 2, 0.6), (H.HIP_REGAIN_S, 1.0), (3 * H.HIP_REGAIN_S, 1.0)):
         state.time_s = 0.3 + dt
         assert hip.kp_scale(state)[flex] == pytest.approx(expected)
     others = np.delete(np.arange(30), flex)
@@ -61,7 +61,7 @@ def test_hip_yields_until_the_com_velocity_turns_then_regains_over_beta1() -> No
 
 
 def test_hip_falls_back_to_the_ankle_strategy_for_other_than_forward_pushes() -> None:
-    hip = A.HipStrategy(stance_pose("nominal"))
+    hip = H.HipStrategy(stance_pose("nominal"))
     state = _State(com_vel=np.array([-0.3, 0.1, 0.0]))
     hip.reset(state)
     hip.activate(state)

@@ -1,4 +1,5 @@
-"""The ankle strategy (paper III-A) and the hip strategy (III-B), layered on the stance PD.
+"""The ankle strategy (paper III-A), layered on the stance PD; the hip strategy (III-B) is
+in :mod:`pushlab.control.hip`.
 
 Ankle: a virtual CoM force f = kp (p_desired - p) - kd ṗ (Eq. 1), realised through the
 stance legs as the ground reaction that pushes the CoM with f (Eq. 2 as a Jacobian
@@ -10,11 +11,6 @@ regulated CoP gives with no moment about the CoM. A sideways push leaves the far
 nearly unloaded by the body's roll; the open-loop split would shift the CoP further
 toward the near foot and lift the far one (a step), whereas the regulated one presses
 it down and trades part of f for keeping both feet on the floor.
-
-Hip: the same plus the hip/ankle synergy τ_v-hip = s τ_v-ankle (s = 3) and a hip that
-yields: hip flexion kp at 20 % until the CoM velocity has turned by more than 90°
-(ṗ_t · ṗ_0 <= 0), then regaining linearly over β1 = 2 s. Used for pushes that move the
-CoM forward; others fall back to the ankle strategy.
 """
 
 from __future__ import annotations
@@ -23,27 +19,16 @@ import numpy as np
 
 from pushlab.control.pd import pd_torques
 from pushlab.control.support import (
-    SupportSplit,
     cop_for_force,
     force_for_cop,
     regulate_load,
     split_for_cop,
     support_torques,
 )
-from pushlab.model import names as N
 from pushlab.sim.state import SimState
 
 OMEGA_RADPS = 3.0
 DAMPING_RATIO = 1.0
-HIP_SYNERGY = 3.0
-"""s in τ_v-hip = s τ_v-ankle (III-B)."""
-HIP_YIELD_KP_FRACTION = 0.2
-"""Hip kp during the yielding phase (III-B)."""
-HIP_REGAIN_S = 2.0
-"""β1: the hip kp regains linearly over this time in the recovery phase (III-B)."""
-HIP_FORWARD_CONE_DEG = 45.0
-"""The hip strategy is used when the CoM velocity at reaction start points within this
-angle of straight ahead (+x); other pushes fall back to the ankle strategy (III-B)."""
 
 
 def com_force(p: np.ndarray, pdot: np.ndarray, p_desired: np.ndarray, kp_npm: float,
@@ -98,12 +83,7 @@ class StanceController:
             split = split_for_cop(state, state.com[:2])
             return tau + support_torques(state, split, np.zeros(2))
         split = regulate_load(state, split_for_cop(state, cop_for_force(state, force)))
-        tau += support_torques(state, split, force_for_cop(state, split.cop_xy))
-        return tau + self.extra_torques(state, force, split)
-
-    def extra_torques(self, state: SimState, force: np.ndarray, split: SupportSplit) -> np.ndarray:
-        """Torques a strategy adds on top of the CoM force (none here)."""
-        return np.zeros(len(state.ix.kp))
+        return tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
 
     def events(self) -> list[tuple[str, dict]]:
         out, self._events = self._events, []
@@ -139,65 +119,3 @@ class AnkleStrategy(StanceController):
         if not self.active:
             return None
         return com_force(state.com, state.com_vel, self.p_desired, self.kp_npm, self.kd_nspm)
-
-
-class HipStrategy(AnkleStrategy):
-    """Ankle strategy plus the III-B hip/ankle synergy and the yielding hip."""
-
-    name = "hip"
-
-    def __init__(self, q_stance: np.ndarray, synergy: float = HIP_SYNERGY) -> None:
-        super().__init__(q_stance)
-        self.synergy = synergy
-        self.v0 = np.zeros(2)
-        self.recovery_start_s = 0.0
-        self._hip_flex = np.zeros(0, dtype=int)
-
-    def reset(self, state: SimState) -> None:
-        super().reset(state)
-        self._hip_flex = np.array([state.ix.joint_index(N.side_name(s, "hip_flex"))
-                                   for s in N.SIDES])
-
-    def activate(self, state: SimState) -> None:
-        super().activate(state)
-        self.v0 = state.com_vel[:2].copy()
-        heading = np.degrees(np.arctan2(self.v0[1], self.v0[0]))
-        forward = self.v0[0] > 0 and abs(heading) <= HIP_FORWARD_CONE_DEG
-        self._phase = "yield" if forward else "ankle"
-        self._events.append(("hip_mode", {"mode": self._phase, "com_vel_mps": self.v0.tolist()}))
-
-    def kp_scale(self, state: SimState) -> np.ndarray | None:
-        if self._phase not in ("yield", "recovery"):
-            return None
-        if self._phase == "yield" and float(state.com_vel[:2] @ self.v0) <= 0.0:
-            self._phase = "recovery"
-            self.recovery_start_s = state.time_s
-            self._events.append(("phase_switch", {"from": "yield", "to": "recovery"}))
-        frac = HIP_YIELD_KP_FRACTION
-        if self._phase == "recovery":
-            ramp = min(1.0, (state.time_s - self.recovery_start_s) / HIP_REGAIN_S)
-            frac += (1.0 - HIP_YIELD_KP_FRACTION) * ramp
-        scale = np.ones(len(state.ix.kp))
-        scale[self._hip_flex] = frac
-        return scale
-
-    def extra_torques(self, state: SimState, force: np.ndarray, split: SupportSplit) -> np.ndarray:
-        """τ_v-hip = s τ_v-ankle per stance leg (III-B).
-
-        The ankle's Eq. 2 virtual torque is τ_v = (c - p_ankle) × f; the hip applies s times
-        it to the pelvis, so the trunk pitches into the push (hip flexion for a forward
-        push) and the reaction on the legs decelerates the CoM.
-        """
-        tau = np.zeros(len(state.ix.kp))
-        if self._phase not in ("yield", "recovery"):
-            return tau
-        d, ix = state.data, state.ix
-        f3 = np.array([force[0], force[1], 0.0])
-        axes = d.xaxis[ix.joint_slice]
-        for side, name in enumerate(N.SIDES):
-            ankle = d.xanchor[ix.joint_slice][ix.joint_index(N.side_name(name, "ankle_flex"))]
-            tau_v = np.cross(state.com - ankle, f3) * split.share[side]
-            for dof in ("hip_flex", "hip_abd", "hip_rot"):
-                j = ix.joint_index(N.side_name(name, dof))
-                tau[j] += self.synergy * float(axes[j] @ tau_v)
-        return tau

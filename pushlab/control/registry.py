@@ -6,8 +6,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from pushlab.control.ankle import AnkleStrategy, HipStrategy, StanceController
+from pushlab.control.ankle import AnkleStrategy, StanceController
 from pushlab.control.base import Strategy
+from pushlab.control.hip import HipStrategy
 from pushlab.control.passive import PassiveController
 
 StrategyFactory = Callable[..., Strategy]

@@ -1,0 +1,147 @@
+"""The hip strategy (paper III-B), layered on the ankle strategy (III-A).
+
+For a push that moves the CoM forward the hip flexes with the synergy τ_v-hip = s τ_v-ankle
+(s = 3): the trunk pitches into the push, and the angular momentum it gains lets the ground
+push the CoM back harder than the CoP alone allows (the CMP leaves the sole). The hip kp
+yields to 20 % until the CoM velocity has turned by more than 90° (ṗ_t · ṗ_0 <= 0) and
+regains linearly over β1 = 2 s. Other pushes fall back to the ankle strategy.
+
+Departures from the paper, each needed for the mechanism to work on this model:
+
+- The hip servo holds the pelvis pitch in the world frame (FIELD-NOTES "Control"), with
+  both hips' gains, instead of the hip joint angle; the yield and the regain apply to it.
+  With a joint-space hip the synergy folds the trunk onto the thighs instead of turning
+  the upper body about its CoM.
+- The stance ankles comply while the hip acts (kp 0, kd 30 %, regaining with the hip):
+  the hip's reaction must swing the legs back so the pelvis moves back under the trunk;
+  a stiff ankle passes it to the feet and pulls the CoP back from the toes.
+- The synergy fades to zero as the trunk pitch approaches TRUNK_PITCH_RANGE_RAD while
+  yielding. The Eq. 1 force grows as the CoM moves forward, so without a bound the
+  synergy is positive feedback and folds the trunk to the floor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pushlab.control.ankle import AnkleStrategy, com_force
+from pushlab.control.pd import pd_torques
+from pushlab.control.support import cop_for_force, force_for_cop, split_for_cop, support_torques
+from pushlab.model import names as N
+from pushlab.sim.state import SimState
+
+HIP_SYNERGY = 3.0
+"""s in τ_v-hip = s τ_v-ankle (III-B)."""
+HIP_YIELD_KP_FRACTION = 0.2
+"""Hip kp during the yielding phase (III-B)."""
+HIP_REGAIN_S = 2.0
+"""β1: the hip kp regains linearly over this time in the recovery phase (III-B)."""
+HIP_FORWARD_CONE_DEG = 45.0
+"""The hip strategy is used when the CoM velocity at reaction start points within this
+angle of straight ahead (+x); other pushes fall back to the ankle strategy (III-B)."""
+TRUNK_PITCH_RANGE_RAD = 1.2
+"""Forward pelvis pitch from quiescence at which the yielding synergy has faded to zero."""
+ANKLE_YIELD_KP_FRACTION = 0.0
+ANKLE_YIELD_KD_FRACTION = 0.3
+"""Stance ankle gains while the hip acts; they regain with the hip kp."""
+
+
+def pelvis_pitch(state: SimState) -> tuple[float, float]:
+    """World pitch of the pelvis [rad] (forward lean > 0) and its rate [rad/s]."""
+    rot = state.data.xmat[state.ix.pelvis_body].reshape(3, 3)
+    omega_world = rot @ state.data.qvel[3:6]
+    return float(np.arctan2(rot[0, 2], rot[2, 2])), float(omega_world[1])
+
+
+class HipStrategy(AnkleStrategy):
+    """Ankle strategy plus the III-B hip/ankle synergy and the yielding hip."""
+
+    name = "hip"
+
+    def __init__(self, q_stance: np.ndarray, synergy: float = HIP_SYNERGY) -> None:
+        super().__init__(q_stance)
+        self.synergy = synergy
+        self.v0 = np.zeros(2)
+        self.recovery_start_s = 0.0
+        self._hip_flex = np.zeros(0, dtype=int)
+        self._ankle_flex = np.zeros(0, dtype=int)
+        self._pitch_ref: float | None = None
+
+    def reset(self, state: SimState) -> None:
+        super().reset(state)
+        self._hip_flex, self._ankle_flex = (
+            np.array([state.ix.joint_index(N.side_name(s, dof)) for s in N.SIDES])
+            for dof in ("hip_flex", "ankle_flex"))
+        self._pitch_ref = None
+
+    def activate(self, state: SimState) -> None:
+        super().activate(state)
+        self.v0 = state.com_vel[:2].copy()
+        heading = np.degrees(np.arctan2(self.v0[1], self.v0[0]))
+        forward = self.v0[0] > 0 and abs(heading) <= HIP_FORWARD_CONE_DEG
+        self._phase = "yield" if forward else "ankle"
+        self._events.append(("hip_mode", {"mode": self._phase, "com_vel_mps": self.v0.tolist()}))
+
+    def _regain(self, state: SimState) -> float:
+        """0 while yielding, rising linearly to 1 over β1 in recovery; switches the phase."""
+        if self._phase == "yield" and float(state.com_vel[:2] @ self.v0) <= 0.0:
+            self._phase = "recovery"
+            self.recovery_start_s = state.time_s
+            self._events.append(("phase_switch", {"from": "yield", "to": "recovery"}))
+        if self._phase == "yield":
+            return 0.0
+        return min(1.0, (state.time_s - self.recovery_start_s) / HIP_REGAIN_S)
+
+    def kp_scale(self, state: SimState) -> np.ndarray | None:
+        """Hip kp (applied to the world pitch servo) and ankle kp while yielding."""
+        if self._phase not in ("yield", "recovery"):
+            return None
+        ramp = self._regain(state)
+        scale = np.ones(len(state.ix.kp))
+        scale[self._hip_flex] = HIP_YIELD_KP_FRACTION + (1.0 - HIP_YIELD_KP_FRACTION) * ramp
+        scale[self._ankle_flex] = ANKLE_YIELD_KP_FRACTION + (1.0 - ANKLE_YIELD_KP_FRACTION) * ramp
+        return scale
+
+    def torques(self, state: SimState) -> np.ndarray:
+        """Stance PD with yielding hip and compliant ankles, the Eq. 1 force through the
+        legs, the world pitch servo and the synergy on the hips."""
+        if self._pitch_ref is None:
+            self._pitch_ref = pelvis_pitch(state)[0]
+        scale = self.kp_scale(state)
+        if scale is None:
+            return super().torques(state)
+        ix = state.ix
+        ramp = self._regain(state)
+        kd = ix.kd.astype(float)
+        kd[self._ankle_flex] *= ANKLE_YIELD_KD_FRACTION + (1.0 - ANKLE_YIELD_KD_FRACTION) * ramp
+        tau = pd_torques(state.q, state.qdot, self.q_desired, ix.kp * scale, kd)
+        force = com_force(state.com, state.com_vel, self.p_desired, self.kp_npm, self.kd_nspm)
+        split = split_for_cop(state, cop_for_force(state, force))
+        pitch, rate = pelvis_pitch(state)
+        hips = self._hip_flex
+        trunk = (scale[hips[0]] * ix.kp[hips].sum() * (self._pitch_ref - pitch)
+                 - ix.kd[hips].sum() * rate)
+        tau[hips] = trunk * split.share
+        tau += support_torques(state, split, force_for_cop(state, split.cop_xy))
+        return tau + self._synergy(state, force, split.share, pitch)
+
+    def _synergy(self, state: SimState, force: np.ndarray, share: np.ndarray,
+                 pitch: float) -> np.ndarray:
+        """τ_v-hip = s τ_v-ankle per stance leg on hip flexion (III-B).
+
+        The ankle's Eq. 2 virtual torque is τ_v = (c - p_ankle) × f; s times it flexes the
+        hip, pitching the trunk into a forward push. While yielding it fades linearly to
+        zero over TRUNK_PITCH_RANGE_RAD of forward pitch.
+        """
+        tau = np.zeros(len(state.ix.kp))
+        fade = 1.0
+        if self._phase == "yield":
+            fade = float(np.clip(1.0 - (pitch - self._pitch_ref) / TRUNK_PITCH_RANGE_RAD, 0, 1))
+        d, ix = state.data, state.ix
+        f3 = np.array([force[0], force[1], 0.0])
+        axes, anchors = d.xaxis[ix.joint_slice], d.xanchor[ix.joint_slice]
+        for side in range(len(N.SIDES)):
+            tau_v = np.cross(state.com - anchors[self._ankle_flex[side]], f3) * share[side]
+            hip = self._hip_flex[side]
+            tau[hip] = self.synergy * fade * float(axes[hip] @ tau_v)
+        return tau
