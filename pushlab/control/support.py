@@ -63,8 +63,11 @@ def _cross_z(axis: np.ndarray, lever: np.ndarray) -> np.ndarray:
     return axis[:, 0] * lever[:, 1] - axis[:, 1] * lever[:, 0]
 
 
-def _clip_to_sole(state: SimState, side: int, point_xy: np.ndarray) -> np.ndarray:
-    """``point_xy`` moved inside foot ``side``'s sole (heel to toe tip, its width)."""
+def clip_to_sole(state: SimState, side: int, point_xy: np.ndarray,
+                 margin_m: float = SOLE_MARGIN_M, toe_x_m: float | None = None) -> np.ndarray:
+    """``point_xy`` moved inside foot ``side``'s sole (heel to toe tip, its width), kept
+    ``margin_m`` inside its edges; ``toe_x_m`` (foot frame, from the ankle) replaces the toe
+    tip as the front edge, e.g. the toe joint to keep a loaded foot off its toes."""
     ix = state.ix
     body = ix.foot_body[side]
     ox, oy = state.data.xpos[body, 0], state.data.xpos[body, 1]
@@ -73,8 +76,9 @@ def _clip_to_sole(state: SimState, side: int, point_xy: np.ndarray) -> np.ndarra
     norm = max((fx * fx + fy * fy) ** 0.5, 1e-9)
     fx, fy = fx / norm, fy / norm
     rx, ry = point_xy[0] - ox, point_xy[1] - oy
-    x = min(max(rx * fx + ry * fy, ix.sole_heel_x_m + SOLE_MARGIN_M), ix.sole_toe_x_m - SOLE_MARGIN_M)
-    half = ix.sole_half_width_m - SOLE_MARGIN_M
+    front = ix.sole_toe_x_m if toe_x_m is None else toe_x_m
+    x = min(max(rx * fx + ry * fy, ix.sole_heel_x_m + margin_m), front - margin_m)
+    half = ix.sole_half_width_m - margin_m
     y = min(max(-rx * fy + ry * fx, -half), half)
     return np.array([ox + x * fx - y * fy, oy + x * fy + y * fx])
 
@@ -96,15 +100,15 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray,
     if left_down != right_down:
         side = 0 if left_down else 1
         share = np.array([1.0, 0.0]) if left_down else np.array([0.0, 1.0])
-        point = _clip_to_sole(state, side, cop_xy)
+        point = clip_to_sole(state, side, cop_xy)
         return SupportSplit(share, np.tile(point, (2, 1)))
     left, right = state.foot_position(0)[:2], state.foot_position(1)[:2]
     line = left - right
     t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), MIN_LOAD_SHARE,
                       1.0 - MIN_LOAD_SHARE))
     offset = cop_xy - (right + t * line)
-    points = np.array([_clip_to_sole(state, 0, left + offset),
-                       _clip_to_sole(state, 1, right + offset)])
+    points = np.array([clip_to_sole(state, 0, left + offset),
+                       clip_to_sole(state, 1, right + offset)])
     return SupportSplit(np.array([t, 1.0 - t]), points)
 
 

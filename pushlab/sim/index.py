@@ -36,6 +36,8 @@ class ModelIndex:
     sole_heel_x_m: float
     sole_toe_x_m: float
     """Heel and toe tip of the sole along the foot's x axis, from the ankle [m]."""
+    sole_mtp_x_m: float
+    """The toe joint (front edge of the rear foot) along the foot's x axis [m]."""
     sole_half_width_m: float
     floor_geom: int
     foot_geoms: tuple[np.ndarray, np.ndarray]
@@ -83,6 +85,7 @@ class ModelIndex:
             dof_slice=slice(6, 6 + n),
             sole_heel_x_m=heel,
             sole_toe_x_m=toe,
+            sole_mtp_x_m=float(model.body(N.side_name("left", "toes")).pos[0]),
             sole_half_width_m=half_width,
             floor_geom=model.geom(N.FLOOR).id,
             foot_geoms=(feet[0], feet[1]),
