@@ -37,11 +37,6 @@ def side_name(side: str, segment: str) -> str:
     return f"{side}_{segment}"
 
 
-def foot_bodies(side: str) -> tuple[str, str]:
-    """The two bodies that make up one foot (rear foot and toes)."""
-    return side_name(side, "foot"), side_name(side, "toes")
-
-
 @dataclass(frozen=True)
 class JointDef:
     """One hinge DoF: where it is, how it turns, how far, and how hard it can push."""

@@ -106,7 +106,3 @@ def foot_in_contact(geom_ids: np.ndarray, ix: ModelIndex) -> tuple[bool, bool]:
     sides = ix.geom_foot_side[geom_ids]
     return bool((sides == 0).any()), bool((sides == 1).any())
 
-
-def torso_up(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
-    """The thorax's up axis in the world (unit vector)."""
-    return data.xmat[ix.thorax_body].reshape(3, 3)[:, 2].copy()
