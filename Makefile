@@ -16,10 +16,9 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)  ## idempotent: reinstalls only when pyproject.toml or constraints.txt change
 
-demo: $(STAMP)  ## a recorded push trial and its verdict
-	mkdir -p out/demo
-	$(VENV)/bin/pushlab trial --strategy stance --direction 0 --impulse 5 \
-		--mcap out/demo/trial.mcap --rrd out/demo/trial.rrd
+demo: $(STAMP)  ## a small campaign (configs/demo.yaml) into out/demo, and its table
+	rm -rf out/demo
+	$(VENV)/bin/pushlab campaign configs/demo.yaml --out out/demo
 
 test: $(STAMP)  ## the fast suite (slow tests excluded)
 	$(PY) -m pytest -q

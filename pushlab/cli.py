@@ -244,6 +244,47 @@ def limits(
 
 
 @app.command()
+def campaign(
+    config: Annotated[Path, typer.Argument(help="Campaign YAML (schema: README \"Campaigns\").")],
+    out: Annotated[Path, typer.Option(help="Output directory (must be empty unless --resume).")],
+    workers: Annotated[int | None, typer.Option(help="Trials at once (default: all cores).")] = None,
+    engine: Annotated[str, typer.Option(help="local (processes) or ray.")] = "local",
+    ray_address: Annotated[str | None, typer.Option(help="Ray cluster (default: local Ray).")] = None,
+    resume: Annotated[bool, typer.Option(help="Continue the campaign journalled in --out.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
+) -> None:
+    """Run a campaign of trials from a YAML config: journal, Parquet, report, plots, logs."""
+    from pushlab.campaign.config import CampaignError
+    from pushlab.campaign.report import direction_label
+    from pushlab.campaign.run import run_campaign
+
+    try:
+        result = run_campaign(config, out, workers=workers, engine=engine,
+                              ray_address=ray_address, resume=resume)
+    except CampaignError as e:
+        raise BadInput(str(e)) from None
+    if as_json:
+        _emit_json(result.to_dict())
+        return
+    table = Table("variant", "strategy", "dir (deg)", "trials", "success", "max ΔP", "ΔP/M",
+                  "min fail ΔP", "errors", title=f"campaign {result.name}",
+                  caption="ΔP: largest recovered / smallest failed impulse (kg m/s); ΔP/M (m/s)")
+    for r in result.summary:
+        table.add_row(r["variant"], r["strategy"], direction_label(r), str(r["trials"]),
+                      f"{r['success_rate']:.0%}", _dash(r["max_recovered_kgms"], "{:g}"),
+                      _dash(r["max_recovered_per_mass_mps"], "{:.3f}"),
+                      _dash(r["min_failed_kgms"], "{:g}"), str(r["errors"]))
+    Console().print(table)
+    err.print(f"{result.trials} trials ({result.reused} from the journal), {result.recovered} "
+              f"recovered, {result.errors} errors in {result.elapsed_s:.1f} s; report "
+              f"{result.report}, {len(result.plots)} plots, {len(result.logs)} log files")
+
+
+def _dash(x: float | None, fmt: str) -> str:
+    return "-" if x is None else fmt.format(x)
+
+
+@app.command()
 def strategies() -> None:
     """List the balance strategies."""
     from pushlab.control.registry import STRATEGIES

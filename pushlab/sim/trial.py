@@ -205,7 +205,30 @@ def trial_record(spec: TrialSpec, episode: Episode, outcome: Outcome) -> dict:
     """The trial record (DESIGN.md "Interfaces"): one flat JSON-able dict."""
     k_end = min(int(np.searchsorted(episode.time_s, spec.push.end_s)), episode.n_steps - 1)
     v_end = episode.com_vel_mps[k_end]
-    mass = episode.info.total_mass_kg
+    return _record(
+        spec, episode.info.total_mass_kg,
+        com_vel_at_push_end_mps=[_round(v_end[0]), _round(v_end[1])],
+        recovered=outcome.recovered,
+        failure_reason=outcome.failure_reason,
+        steps_taken=outcome.steps_taken,
+        stepping_foot=outcome.stepping_foot,
+        touchdowns=[{"time_s": _round(td.time_s), "side": td.side,
+                     "position_m": [_round(c) for c in td.position_m]}
+                    for td in outcome.touchdowns],
+        time_to_settle_s=_round(outcome.time_to_settle_s),
+        max_foot_displacement_m=_round(outcome.max_foot_displacement_m))
+
+
+def error_record(spec: TrialSpec, message: str) -> dict:
+    """The record of a trial that raised: the spec's fields, ``failure_reason`` "error",
+    nothing measured, and the message under ``error``."""
+    record = _record(spec, None, com_vel_at_push_end_mps=[None, None], recovered=False,
+                     failure_reason="error", steps_taken=None, stepping_foot=None,
+                     touchdowns=[], time_to_settle_s=None, max_foot_displacement_m=None)
+    return {**record, "error": message}
+
+
+def _record(spec: TrialSpec, mass_kg: float | None, **measured: object) -> dict:
     return {
         "trial_id": spec.trial_id,
         "strategy": spec.strategy,
@@ -214,20 +237,11 @@ def trial_record(spec: TrialSpec, episode: Episode, outcome: Outcome) -> dict:
         "duration_s": spec.push.duration_s,
         "push_kind": spec.push.kind,
         "impulse_kgms": _round(spec.push.impulse_kgms),
-        "impulse_per_mass_mps": _round(spec.push.impulse_kgms / mass),
-        "com_vel_at_push_end_mps": [_round(v_end[0]), _round(v_end[1])],
-        "recovered": outcome.recovered,
-        "failure_reason": outcome.failure_reason,
-        "steps_taken": outcome.steps_taken,
-        "stepping_foot": outcome.stepping_foot,
-        "touchdowns": [{"time_s": _round(td.time_s), "side": td.side,
-                        "position_m": [_round(c) for c in td.position_m]}
-                       for td in outcome.touchdowns],
-        "time_to_settle_s": _round(outcome.time_to_settle_s),
-        "max_foot_displacement_m": _round(outcome.max_foot_displacement_m),
+        "impulse_per_mass_mps": None if mass_kg is None else _round(spec.push.impulse_kgms / mass_kg),
+        **measured,
         "latency_s": _round(spec.reaction_s - spec.push.start_s),
         "model_variant": spec.variant,
-        "total_mass_kg": _round(mass),
+        "total_mass_kg": None if mass_kg is None else _round(mass_kg),
         "seed": spec.seed,
         "pushlab_version": pushlab.__version__,
     }

@@ -1,0 +1,244 @@
+"""Campaign configs: a YAML file validated into dataclasses.
+
+Schema (every key but ``name``, ``strategies`` and ``pushes`` has a default)::
+
+    name: demo                      # campaign name (text)
+    variants: [nominal]             # model variants (pushlab/model/params.py VARIANTS)
+    strategies: [stance, ankle]     # balance strategies (pushlab/control/registry.py)
+    pushes:                         # one or more entries, each one of:
+      - directions_deg: [0, -90]    #   a cross product of directions [deg] ...
+        impulses_kgms: [5, 10, 15]  #   ... and impulses ΔP >= 0 [kg m/s]
+      - force_grid:                 #   a grid of force components [N] (paper Fig. 4): the
+          fx_n: {start: -500, stop: 500, step: 50}   # push points at atan2(fy, fx) with
+          fy_n: {start: -500, stop: 500, step: 50}   # force hypot(fx, fy); stop inclusive
+      - maxpush:                    #   the max-push search (pushlab/search/maxpush.py)
+          directions_deg: [0, 180]
+          tol_kgms: 1.0             #   bisection tolerance (default 1.0)
+          grid_kgms: 5.0            #   grid step of the robust check (default 5.0)
+          start_kgms: 10.0          #   first impulse tried (default 10.0)
+          max_kgms: 400.0           #   largest impulse tried (default 400.0)
+    duration_s: 0.2                 # push duration [s]; force = impulse / duration
+    push_kind: force                # force (chest pulse) or kick (ΔV = ΔP / M)
+    settle_s: 5.0                   # judging time after the push [s]
+    seeds: [0]                      # seeds of the initial-state perturbation
+    init_noise_rad: 0.0             # its std [rad] (0: seeds only change the trial id)
+    logging: none                   # which trials get MCAP + rrd files in DIR/logs:
+                                    # none, failures, boundary, all
+
+``boundary`` logs a trial whose neighbouring impulse (same variant, strategy, seed and
+direction) has the opposite outcome. Errors are :class:`CampaignError` naming the key and
+the value, e.g. ``pushes[0].impulses_kgms[1]: must be >= 0, got -5``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from pushlab.control.registry import STRATEGIES
+from pushlab.model.params import VARIANTS
+
+LOGGING_POLICIES = ("none", "failures", "boundary", "all")
+PUSH_KINDS = ("force", "kick")
+_GRID_MAX_POINTS = 100_000
+
+
+class CampaignError(ValueError):
+    """Bad campaign input (config, output directory, engine); the message is one line."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """An inclusive range ``start, start + step, ... <= stop``."""
+
+    start: float
+    stop: float
+    step: float
+
+    def values(self) -> list[float]:
+        n = math.floor((self.stop - self.start) / self.step + 1e-9) + 1
+        return [round(self.start + k * self.step, 9) for k in range(n)]
+
+
+@dataclass(frozen=True)
+class CrossPushes:
+    """Every direction with every impulse."""
+
+    directions_deg: list[float]
+    impulses_kgms: list[float]
+
+
+@dataclass(frozen=True)
+class ForceGrid:
+    """Every (fx, fy) force-component pair of two axes [N]."""
+
+    fx_n: Axis
+    fy_n: Axis
+
+
+@dataclass(frozen=True)
+class MaxPush:
+    """A max-push search per direction (arguments of ``search.maxpush.max_impulse``)."""
+
+    directions_deg: list[float]
+    tol_kgms: float = 1.0
+    grid_kgms: float = 5.0
+    start_kgms: float = 10.0
+    max_kgms: float = 400.0
+
+
+PushEntry = CrossPushes | ForceGrid | MaxPush
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """A validated campaign; :meth:`to_dict` is the resolved YAML written to the out dir."""
+
+    name: str
+    strategies: list[str]
+    pushes: list[PushEntry]
+    variants: list[str] = field(default_factory=lambda: ["nominal"])
+    duration_s: float = 0.2
+    push_kind: str = "force"
+    settle_s: float = 5.0
+    seeds: list[int] = field(default_factory=lambda: [0])
+    init_noise_rad: float = 0.0
+    logging: str = "none"
+
+    def to_dict(self) -> dict:
+        out = asdict(self)
+        out["pushes"] = [{_ENTRY_KEY[type(e)]: asdict(e)} if not isinstance(e, CrossPushes)
+                         else asdict(e) for e in self.pushes]
+        return out
+
+
+_ENTRY_KEY = {ForceGrid: "force_grid", MaxPush: "maxpush"}
+
+
+def _fail(key: str, message: str) -> CampaignError:
+    return CampaignError(f"{key}: {message}")
+
+
+def _mapping(key: str, value: Any, allowed: list[str], required: list[str]) -> dict:
+    if not isinstance(value, dict):
+        raise _fail(key, f"must be a mapping, got {value!r}")
+    for k in value:
+        if k not in allowed:
+            where = f"unknown key {k!r}" if key == "config" else f"unknown key {key}.{k}"
+            raise CampaignError(f"{where} (known: {', '.join(allowed)})")
+    for k in required:
+        if k not in value:
+            raise _fail(key, f"missing key {k!r}")
+    return value
+
+
+def _number(key: str, value: Any, minimum: float | None = None, strictly: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise _fail(key, f"must be a finite number, got {value!r}")
+    if minimum is not None and (value < minimum or (strictly and value == minimum)):
+        raise _fail(key, f"must be {'>' if strictly else '>='} {minimum:g}, got {value!r}")
+    return float(value)
+
+
+def _list(key: str, value: Any) -> list:
+    if not isinstance(value, list) or not value:
+        raise _fail(key, f"must be a non-empty list, got {value!r}")
+    return value
+
+
+def _numbers(key: str, value: Any, minimum: float | None = None) -> list[float]:
+    return [_number(f"{key}[{i}]", v, minimum) for i, v in enumerate(_list(key, value))]
+
+
+def _names(key: str, value: Any, known: dict) -> list[str]:
+    names = _list(key, value)
+    for i, name in enumerate(names):
+        if name not in known:
+            raise _fail(f"{key}[{i}]", f"unknown name {name!r} (known: {', '.join(known)})")
+    return list(names)
+
+
+def _choice(key: str, value: Any, known: tuple[str, ...]) -> str:
+    if value not in known:
+        raise _fail(key, f"must be one of {', '.join(known)}, got {value!r}")
+    return value
+
+
+def _axis(key: str, value: Any) -> Axis:
+    raw = _mapping(key, value, ["start", "stop", "step"], ["start", "stop", "step"])
+    axis = Axis(_number(f"{key}.start", raw["start"]), _number(f"{key}.stop", raw["stop"]),
+                _number(f"{key}.step", raw["step"], 0.0, strictly=True))
+    if axis.stop < axis.start:
+        raise _fail(f"{key}.stop", f"must be >= start ({axis.start:g}), got {raw['stop']!r}")
+    return axis
+
+
+def _entry(key: str, value: Any) -> PushEntry:
+    if isinstance(value, dict) and "force_grid" in value:
+        _mapping(key, value, ["force_grid"], [])
+        raw = _mapping(f"{key}.force_grid", value["force_grid"], ["fx_n", "fy_n"], ["fx_n", "fy_n"])
+        grid = ForceGrid(_axis(f"{key}.force_grid.fx_n", raw["fx_n"]),
+                         _axis(f"{key}.force_grid.fy_n", raw["fy_n"]))
+        n = len(grid.fx_n.values()) * len(grid.fy_n.values())
+        if n > _GRID_MAX_POINTS:
+            raise _fail(f"{key}.force_grid", f"{n} points is more than {_GRID_MAX_POINTS}")
+        return grid
+    if isinstance(value, dict) and "maxpush" in value:
+        _mapping(key, value, ["maxpush"], [])
+        known = [f.name for f in fields(MaxPush)]
+        raw = _mapping(f"{key}.maxpush", value["maxpush"], known, ["directions_deg"])
+        k = f"{key}.maxpush"
+        search = MaxPush(
+            _numbers(f"{k}.directions_deg", raw["directions_deg"]),
+            **{name: _number(f"{k}.{name}", raw[name], 0.0, strictly=True)
+               for name in known[1:] if name in raw})
+        if search.start_kgms > search.max_kgms:
+            raise _fail(f"{k}.start_kgms", f"must be <= max_kgms ({search.max_kgms:g}), "
+                                           f"got {search.start_kgms:g}")
+        return search
+    raw = _mapping(key, value, ["directions_deg", "impulses_kgms"],
+                   ["directions_deg", "impulses_kgms"])
+    return CrossPushes(_numbers(f"{key}.directions_deg", raw["directions_deg"]),
+                       _numbers(f"{key}.impulses_kgms", raw["impulses_kgms"], 0.0))
+
+
+def parse_config(raw: Any) -> CampaignConfig:
+    """Validate a parsed YAML document; raises :class:`CampaignError` naming key and value."""
+    allowed = [f.name for f in fields(CampaignConfig)]
+    raw = _mapping("config", raw, allowed, ["name", "strategies", "pushes"])
+    if not isinstance(raw["name"], str) or not raw["name"].strip():
+        raise _fail("name", f"must be a non-empty string, got {raw['name']!r}")
+    seeds = _list("seeds", raw.get("seeds", [0]))
+    for i, s in enumerate(seeds):
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            raise _fail(f"seeds[{i}]", f"must be an integer >= 0, got {s!r}")
+    return CampaignConfig(
+        name=raw["name"],
+        strategies=_names("strategies", raw["strategies"], STRATEGIES),
+        pushes=[_entry(f"pushes[{i}]", e) for i, e in enumerate(_list("pushes", raw["pushes"]))],
+        variants=_names("variants", raw.get("variants", ["nominal"]), VARIANTS),
+        duration_s=_number("duration_s", raw.get("duration_s", 0.2), 0.0, strictly=True),
+        push_kind=_choice("push_kind", raw.get("push_kind", "force"), PUSH_KINDS),
+        settle_s=_number("settle_s", raw.get("settle_s", 5.0), 0.0, strictly=True),
+        seeds=list(seeds),
+        init_noise_rad=_number("init_noise_rad", raw.get("init_noise_rad", 0.0), 0.0),
+        logging=_choice("logging", raw.get("logging", "none"), LOGGING_POLICIES),
+    )
+
+
+def load_config(path: str | Path) -> CampaignConfig:
+    """Read and validate a campaign YAML file."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except OSError as e:
+        raise CampaignError(f"cannot read config {str(path)!r}: {e.strerror}") from None
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise CampaignError(f"config {str(path)!r} is not valid YAML{where}") from None
+    return parse_config(raw)

@@ -1,0 +1,120 @@
+"""Where campaign trials run: any ``concurrent.futures.Executor`` running :func:`run_one`.
+
+``local`` is a process pool (``forkserver`` workers, all cores by default) or, with one
+worker, this process; ``ray`` submits the same function as a Ray task (``ray`` is an
+optional extra, imported only here). A trial is a pure function of its spec, so every
+engine gives the same records bit for bit.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import threading
+import traceback
+from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from pushlab.campaign.config import CampaignError
+from pushlab.campaign.logs import log_now, write_logs
+from pushlab.search.maxpush import MP_START_METHOD
+from pushlab.sim.trial import TrialSpec, error_record, run_trial
+
+ENGINES = ("local", "ray")
+
+
+def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none") -> dict:
+    """Run a trial and return its record; write its logs when ``policy`` asks for them now.
+
+    A trial that raises gives :func:`~pushlab.sim.trial.error_record`; a failure to write
+    the logs keeps the record and notes the message under ``error``.
+    """
+    try:
+        result = run_trial(spec)
+    except Exception as e:
+        return error_record(spec, "".join(traceback.format_exception_only(e)).strip())
+    record = result.record
+    if log_dir is not None and log_now(policy, record):
+        try:
+            write_logs(Path(log_dir), result)
+        except Exception as e:
+            record = {**record, "error": f"logging: {type(e).__name__}: {e}"}
+    return record
+
+
+class InlineExecutor(Executor):
+    """Runs each submission at once in this process, one at a time (``workers=1``)."""
+
+    capacity = 1
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        future: Future = Future()
+        with self._lock:
+            try:
+                future.set_result(fn(*args, **kwargs))
+            except BaseException as e:
+                future.set_exception(e)
+        return future
+
+
+class LocalPool(ProcessPoolExecutor):
+    """A pool of ``workers`` processes started clean (``search.maxpush.MP_START_METHOD``)."""
+
+    def __init__(self, workers: int) -> None:
+        super().__init__(workers, mp_context=mp.get_context(MP_START_METHOD))
+        self.capacity = workers
+
+
+class RayExecutor(Executor):
+    """Ray tasks as futures (``ObjectRef.future()``); starts Ray unless it already runs.
+
+    With ``address`` None a local Ray instance with ``workers`` CPUs is started; otherwise
+    it connects to that cluster and runs as many trials at once as it has CPUs.
+    """
+
+    def __init__(self, workers: int | None, address: str | None) -> None:
+        import ray
+
+        self._ray = ray
+        self._owner = not ray.is_initialized()
+        if self._owner:
+            ray.init(address=address, num_cpus=workers if address is None else None,
+                     include_dashboard=False, log_to_driver=False)
+        self.capacity = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        self._remote: dict[Callable, Any] = {}
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        task = self._remote.setdefault(fn, self._ray.remote(num_cpus=1)(fn))
+        return task.remote(*args, **kwargs).future()
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        if self._owner and self._ray.is_initialized():
+            self._ray.shutdown()
+
+
+def check_engine(engine: str, workers: int | None) -> None:
+    """Raise :class:`CampaignError` for an unknown engine, bad worker count or missing Ray."""
+    if engine not in ENGINES:
+        raise CampaignError(f"--engine: unknown engine {engine!r} (known: {', '.join(ENGINES)})")
+    if workers is not None and workers < 1:
+        raise CampaignError(f"--workers: must be >= 1, got {workers}")
+    if engine == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise CampaignError("--engine: 'ray' needs Ray: pip install 'pushlab[ray]'") from None
+
+
+def make_executor(engine: str = "local", workers: int | None = None,
+                  ray_address: str | None = None) -> Executor:
+    """An executor with a ``capacity`` (trials it runs at once) for :func:`run_one`."""
+    check_engine(engine, workers)
+    if engine == "ray":
+        return RayExecutor(workers, ray_address)
+    n = workers or os.cpu_count() or 1
+    return InlineExecutor() if n == 1 else LocalPool(n)

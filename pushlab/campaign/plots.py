@@ -1,0 +1,66 @@
+"""Success maps of a campaign, one per variant and strategy, drawn from its own rows.
+
+Impulse pushes: direction [deg] vs impulse [kg m/s]; force grids (paper Fig. 4): fx vs fy
+[N]. Green + recovered, red x not recovered, grey o errored. Each PNG carries in its text
+chunks the number of points and a SHA-256 of the plotted trial ids in row order
+(:func:`rows_digest`), so a map can be traced back to the rows it shows.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+from pushlab.campaign.config import CampaignConfig
+from pushlab.campaign.report import force_grid_mask
+
+
+def rows_digest(trial_ids: list[str]) -> str:
+    """SHA-256 of trial ids joined by newlines."""
+    return hashlib.sha256("\n".join(trial_ids).encode()).hexdigest()
+
+
+def _success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str) -> Path:
+    if grid:
+        rad = rows["direction_deg"].map(math.radians)
+        x, y = rows["force_n"] * rad.map(math.cos), rows["force_n"] * rad.map(math.sin)
+        xlabel, ylabel = "fx [N] (forward +)", "fy [N] (left +)"
+    else:
+        x, y = rows["direction_deg"], rows["impulse_kgms"]
+        xlabel, ylabel = "push direction [deg] (CCW from forward)", "impulse ΔP [kg m/s]"
+    error = rows["failure_reason"] == "error"
+    ok = rows["recovered"]
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.subplots()
+    ax.scatter(x[ok], y[ok], marker="+", c="tab:green", s=60, label="recovered")
+    ax.scatter(x[~ok & ~error], y[~ok & ~error], marker="x", c="tab:red", s=40,
+               label="not recovered")
+    if error.any():
+        ax.scatter(x[error], y[error], marker="o", c="grey", s=30, label="error")
+    if grid:
+        ax.set_aspect("equal")
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    fig.savefig(path, dpi=100, metadata={
+        "Title": title, "pushlab_points": str(len(rows)),
+        "pushlab_recovered": str(int(ok.sum())),
+        "pushlab_trial_ids_sha256": rows_digest(list(rows["trial_id"]))})
+    return path
+
+
+def write_plots(plot_dir: Path, df: pd.DataFrame, config: CampaignConfig) -> list[Path]:
+    """Success maps ``{variant}_{strategy}_impulse.png`` / ``_force_grid.png``; returns paths."""
+    plot_dir.mkdir(parents=True, exist_ok=True)
+    df = df.assign(_grid=force_grid_mask(df, config))
+    paths = []
+    for (variant, strategy, grid), rows in df.groupby(["model_variant", "strategy", "_grid"],
+                                                      sort=False):
+        kind = "force_grid" if grid else "impulse"
+        title = f"{config.name}: {strategy} on {variant}"
+        paths.append(_success_map(plot_dir / f"{variant}_{strategy}_{kind}.png", rows, grid, title))
+    return paths
