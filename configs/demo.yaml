@@ -1,6 +1,6 @@
 # `make demo`: the in-place strategies in the paper's five directions (Table I), on a coarse
-# impulse grid, about 1-2 minutes on 2 cores. Trials at the recovered/failed boundary of each
-# direction are recorded to out/demo/logs (MCAP for Foxglove, .rrd for `pushlab view`).
+# impulse grid, about a minute on 2 cores. Failed trials are recorded to out/demo/logs
+# (MCAP for Foxglove, .rrd for `pushlab view`).
 name: demo
 strategies: [stance, ankle, hip]
 variants: [nominal]
@@ -10,4 +10,4 @@ pushes:
 duration_s: 0.2
 settle_s: 5.0
 seeds: [0]
-logging: boundary
+logging: failures
