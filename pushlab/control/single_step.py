@@ -8,18 +8,31 @@ clipped to the stance sole). Phase 2, on touchdown: the swing hip and knee kp dr
 zero and regain linearly over β2 = 0.5 s, and the CoM velocity is damped (Eq. 1 with the
 damping term only). Phase 3, once the CoM is slower than γ = 0.15 m/s: the kinematic
 planner's upright pose over the current feet (straight knees) is reached over β3 = 0.5 s.
-Double step: after the first touchdown the trailing foot is brought next to the stepping
-foot by a second pass of the graph before Phase 2.
+Double step: once Phase 2 has slowed the CoM below γ, the trailing foot is brought
+next to the stepping foot by a second pass of the graph (its own touchdown starts a
+second Phase 2), then Phase 3; the paper's IV intro ("brings the trailing foot next to
+the stepping foot when returning to the upright posture") read as after the momentum
+is gone. A second swing straight after the first touchdown left the body on one foot
+at 0.8 m/s and failed in every cell.
 
 Controls are looked up from the CoM velocity at reaction start in a
 :class:`~pushlab.search.controls.ControlTable` (``table``) or given explicitly
 (``controls``); pushes toward the left are served by mirroring the velocity (V).
 
-Status: a prototype (issue 4 open). The single-support phase now keeps the stance foot
-flat (CoP and ankle torques inside the rear foot) and the swing leg is servoed in the
-world, but the stance foot still slides outward and yaws during swing, and Phase 2 does
-not stop the body (the trunk pitches over the front foot); no push direction has a
-single-step success region yet.
+Departures (each documented at its constant or method): the PCG has a "reach" state
+that keeps the knee bent while the thigh swings forward; during swing the stance hip's
+yaw torque is capped near what a foot on its toes can hold and the rest goes to the
+waist (:func:`pushlab.control.torso.support_hip_torques`); Phase 2 holds the pelvis in
+the world through both hips by load share, servoes both soles level and puts the
+damping CoP anywhere in the two soles' convex hull behind the toe joints
+(:func:`pushlab.control.support.hull_split`); Phase 3 keeps that and moves the CoM to
+the planner's pelvis position with a CoM spring instead of blending joint angles.
+
+Status (issue 4 open): forward pushes of 40-47 kg m/s have single-step cells for θs
+0.3-0.4, but scattered (neighbours fail by a late sideways drift or a trailing-foot
+re-step); sideways (-90, a crossover step for the unloaded leg) and backward pushes
+have no single-step cell. The stance foot still slides outward 5-15 cm late in the
+swing on the harder pushes.
 """
 
 from __future__ import annotations
@@ -32,8 +45,14 @@ from pushlab.control.ankle import StanceController, com_force
 from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
 from pushlab.control.planner import upright_pose
 from pushlab.control.stepping import stepping_leg
-from pushlab.control.support import clip_to_sole, force_for_cop, split_for_cop, support_torques
-from pushlab.control.torso import heading_tilt, pelvis_yaw, stance_hip_torques
+from pushlab.control.support import (
+    clip_to_sole,
+    force_for_cop,
+    hull_split,
+    split_for_cop,
+    support_torques,
+)
+from pushlab.control.torso import heading_tilt, pelvis_yaw, stance_hip_torques, support_hip_torques
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
 from pushlab.search.controls import ControlTable
@@ -56,6 +75,38 @@ SWING_TORQUE_NM = 120.0
 swing torque to the pelvis (:func:`pushlab.control.torso.stance_hip_torques`); a full
 strength kick (250 N*m on a PCG pose change) saturates it and the reaction shoves the
 stance foot along the floor."""
+HOLD_PELVIS_AFTER_TOUCHDOWN = True
+"""Phase 2 holds the pelvis in the world through both hips by load share (departure from
+IV-B, whose Phase 2 is joint-space PD plus CoM damping: without it the trunk pitches over
+the front foot and carries the CoM past it)."""
+DAMP_MIN_SHARE = 0.0
+"""Phase 2 may unload either foot (the in-place strategies keep 0.15 on each): the
+damping CoP must reach the front foot's far edge, and a forced share on the trailing
+foot pulls it back toward that foot."""
+HOLD_MIN_SHARE = 0.05
+"""Each hip takes at least this share of the Phase 2 pelvis hold, so an unloaded hip is
+not left to its stance-pose PD (which drags the trailing foot forward)."""
+DOUBLE_SUPPORT_KP = np.array([1200.0, 1200.0, 300.0])
+"""Phase 2-3 pelvis hold stiffness (roll, pitch, yaw): with both feet down a stiff roll
+hold no longer pushes a lone stance foot outward, and the soft single-support roll let
+the pelvis sag ~25° over the front leg (trunk past the 20° limit). The waist takes no
+yaw then, so it untwists."""
+TRAILING_WIDTH_M = 0.3
+"""Double step: the trailing foot lands this far beside the stepping foot (about the
+quiescent stance width, 0.38 m, less the inward drift of the pelvis)."""
+LOAD_SHIFT_S = 0.0
+"""Anticipatory load shift before the lift (:meth:`SteppingStrategy._shift_torques`); 0
+disables it. 0.05-0.1 s halves the sideways CoM speed at touchdown but costs step time
+and, measured on forward 40-45 kg m/s grids, recovered fewer cells."""
+LEVEL_FEET_PHASES = ("damp", "upright")
+"""Phases in which both ankles servo their soles level in the world."""
+UPRIGHT_OMEGA_RADPS = 2.0
+"""Phase 3 (departure from IV-B, which blends the whole planned pose in joint space): the
+pelvis hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω², kd =
+2 M ω) carry the CoM from where Phase 2 stopped it to the planner's pelvis position
+(moving goal, over β3); the joint targets stay where Phase 2 left them. Blending the
+planned angles instead straightened the front knee and drove the CoM back at 0.4 m/s
+with nothing to stop it, unloading and dragging the trailing foot."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
 
 
@@ -84,7 +135,10 @@ class SteppingStrategy(StanceController):
         self.upright_start_s = 0.0
         self.upright_from = self.q_desired.copy()
         self.upright_to = self.q_desired.copy()
+        self.com_from = np.zeros(2)
+        self.com_to = np.zeros(2)
         self.steps_done = 0
+        self._shift_until = 0.0
         self.airborne = False
         self.yaw = 0.0
         self.pelvis_pitch = 0.0
@@ -103,7 +157,11 @@ class SteppingStrategy(StanceController):
         self.swing = stepping_leg(v, state.foot_position(0)[:2], state.foot_position(1)[:2])
         self.controls = self._lookup(v)
         self.yaw = pelvis_yaw(state)
-        self._start_swing(state)
+        if LOAD_SHIFT_S > 0.0:
+            self._shift_until = state.time_s + LOAD_SHIFT_S
+            self._phase = f"shift-{self.swing}"
+        else:
+            self._start_swing(state)
         self._events.append(("step_plan", {"swing": self.swing, "com_vel_mps": v.tolist(),
                                            "controls_rad": list(self.controls)}))
 
@@ -130,6 +188,8 @@ class SteppingStrategy(StanceController):
 
     def _advance(self, state: SimState) -> None:
         speed = float(np.linalg.norm(state.com_vel[:2]))
+        if self._phase.startswith("shift") and state.time_s + 1e-9 >= self._shift_until:
+            self._start_swing(state)
         if self.runner is not None and not self.runner.finished:
             if self.runner.update(state.time_s, self._swing_down(state), speed):
                 self._events.append(("pcg", {"state": self.runner.current or "end"}))
@@ -137,6 +197,12 @@ class SteppingStrategy(StanceController):
                 self._touchdown(state)
             return
         if self._phase == "damp" and speed < GAMMA_MPS:
+            if self.steps_done < self.steps:
+                self.swing = "left" if self.swing == "right" else "right"
+                self.controls = self._trailing_controls(state)
+                self.yaw = pelvis_yaw(state)
+                self._start_swing(state)
+                return
             self._start_upright(state)
 
     def _touchdown(self, state: SimState) -> None:
@@ -145,17 +211,31 @@ class SteppingStrategy(StanceController):
         self._events.append(("touchdown", {"side": self.swing, "step": self.steps_done,
                                            "position_m": state.foot_position(side).tolist()}))
         self.touchdown_s = state.time_s
-        if self.steps_done < self.steps:
-            self.swing = "left" if self.swing == "right" else "right"
-            self.controls = self._trailing_controls(state)
-            self._start_swing(state)
-            return
         self._phase = "damp"
         self.runner = None
+        self.yaw = pelvis_yaw(state)
+        legs = [state.ix.joint_index(N.side_name(side, j)) for side in N.SIDES
+                for j in ("knee", "ankle_flex", "ankle_inv")]
+        self.targets[legs] = state.q[legs]
 
     def _trailing_controls(self, state: SimState) -> tuple[float, float]:
-        """Double step: aim the trailing foot next to the stepping foot (no extra search)."""
-        return (0.0, 0.0)
+        """Double step: aim the trailing foot next to the stepping foot (no extra search):
+        level with the front ankle along the heading and the quiescent stance width
+        beside it. (θs, θl) tilt the thigh from the swing hip toward that point; the
+        PCG's "place" pose is taken off, as the controls add to it."""
+        ix = state.ix
+        front = state.foot_position(0 if self.swing == "right" else 1)
+        hip = state.data.xanchor[ix.joint_index(N.side_name(self.swing, "hip_flex")) + ix.joint_slice.start]
+        heading = np.array([np.cos(self.yaw), np.sin(self.yaw)])
+        left = np.array([-heading[1], heading[0]])
+        outward = left if self.swing == "left" else -left
+        target = front[:2] + outward * TRAILING_WIDTH_M
+        rel = target - hip[:2]
+        height = float(hip[2] - front[2])
+        place = self.graph.states["place"].pose
+        theta_s = float(np.arctan2(rel @ heading, height)) - place.get("swing_hip_flex", 0.0)
+        theta_l = float(np.arctan2(rel @ outward, height)) - place.get("swing_hip_abd", 0.0)
+        return theta_s, theta_l
 
     def _start_upright(self, state: SimState) -> None:
         ankles = np.array([state.foot_position(0), state.foot_position(1)])
@@ -165,6 +245,10 @@ class SteppingStrategy(StanceController):
         pose = upright_pose(self.params, ankles, yaw, base)
         self.upright_from = self.targets.copy()
         self.upright_to = np.array([pose.joints[n] for n in N.JOINT_NAMES])
+        self.com_from = state.com[:2].copy()
+        self.com_to = pose.pelvis_pos_m[:2].copy()
+        if HOLD_PELVIS_AFTER_TOUCHDOWN:
+            self.upright_to = self.upright_from.copy()
         self.upright_start_s = state.time_s
         self._phase = "upright"
         self._events.append(("upright", {}))
@@ -185,7 +269,11 @@ class SteppingStrategy(StanceController):
         if self._phase in ("damp", "upright"):
             ramp = min(1.0, (state.time_s - self.touchdown_s) / BETA2_S)
             kp[self._gain_joints] *= ramp
+        if self._phase in LEVEL_FEET_PHASES and HOLD_PELVIS_AFTER_TOUCHDOWN:
+            self._level_feet(state)
         tau = (kp * (self.targets - state.q) - ix.kd * state.qdot)
+        if self._phase.startswith("shift"):
+            return tau + self._shift_torques(state)
         if self._phase.startswith("swing"):
             stance_only = (self.swing == "right", self.swing == "left")
             stance = "left" if self.swing == "right" else "right"
@@ -198,8 +286,25 @@ class SteppingStrategy(StanceController):
             return stance_hip_torques(state, tau, stance, self.yaw, self.pelvis_pitch)
         mass = ix.total_mass_kg
         f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
-        split = split_for_cop(state, state.com[:2] - f * state.com[2] / (mass * 9.81))
-        return tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
+        if self._phase == "upright" and HOLD_PELVIS_AFTER_TOUCHDOWN:
+            frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
+            goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
+            f = com_force(state.com, state.com_vel, goal, mass * UPRIGHT_OMEGA_RADPS ** 2,
+                          2.0 * mass * UPRIGHT_OMEGA_RADPS)
+        cop = state.com[:2] - f * state.com[2] / (mass * ix.gravity_mps2)
+        if HOLD_PELVIS_AFTER_TOUCHDOWN and all(state.feet_in_contact):
+            split = hull_split(state, cop, STANCE_COP_MARGIN_M, ix.sole_mtp_x_m)
+        else:
+            split = split_for_cop(state, cop, toe_x_m=ix.sole_mtp_x_m - STANCE_COP_MARGIN_M,
+                                  min_share=DAMP_MIN_SHARE)
+        tau = tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
+        if not HOLD_PELVIS_AFTER_TOUCHDOWN:
+            return tau
+        for side, share in zip(N.SIDES, split.share, strict=True):
+            tau = _hold_foot_flat(state, tau, side, float(share))
+        hold = np.maximum(split.share, HOLD_MIN_SHARE)
+        return support_hip_torques(state, tau, (float(hold[0]), float(hold[1])),
+                                   self.yaw, self.pelvis_pitch, DOUBLE_SUPPORT_KP, 0.0)
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
         """PCG pose plus controls, the swing leg servoed in the world (FIELD-NOTES).
@@ -229,7 +334,30 @@ class SteppingStrategy(StanceController):
         targets[ankle_inv] = state.q[ankle_inv] + sign * foot_roll
         return targets
 
-def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str) -> np.ndarray:
+    def _shift_torques(self, state: SimState) -> np.ndarray:
+        """Anticipatory load shift (departure from IV-A, whose PCG lifts at once): for
+        LOAD_SHIFT_S both feet stay down and the CoP is put under the swing foot, which
+        pushes the CoM toward the stance foot. Lifting straight away leaves the CoM
+        0.19 m medial of the stance foot; the body then falls toward the swing side
+        (0.3 m/s at touchdown) and Phase 2 must stop that too."""
+        side = N.SIDES.index(self.swing)  # type: ignore[arg-type]
+        cop = clip_to_sole(state, side, state.com[:2], STANCE_COP_MARGIN_M, state.ix.sole_mtp_x_m)
+        split = split_for_cop(state, cop, feet_down=(True, True), min_share=0.0)
+        return support_torques(state, split, force_for_cop(state, split.cop_xy))
+
+    def _level_feet(self, state: SimState) -> None:
+        """Phase 2: both ankles servo their soles level in the world (the stance pose's
+        ankle angles would roll the inclined trailing leg's foot onto its toes)."""
+        idx = state.ix.joint_index
+        for k, side in enumerate(N.SIDES):
+            sign = 1.0 if side == "left" else -1.0
+            flex, inv = idx(N.side_name(side, "ankle_flex")), idx(N.side_name(side, "ankle_inv"))
+            pitch, roll = heading_tilt(state, state.ix.foot_body[k])
+            self.targets[flex] = state.q[flex] - pitch
+            self.targets[inv] = state.q[inv] + sign * roll
+
+
+def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str, share: float = 1.0) -> np.ndarray:
     """Clip the stance ankle's torques to those the floor reacts with the CoP inside the
     rear foot (STANCE_COP_MARGIN_M inside heel, toe joint and edges) when the foot carries
     the body's weight: the ZMP condition of a flat foot in single support. Beyond it the
@@ -237,7 +365,7 @@ def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str) -> np.ndarray:
     its toes or edge. (The measured load is no basis: it dips while the swing leg lifts,
     and a limit that follows it lets the stance leg go slack.)"""
     ix = state.ix
-    load = ix.total_mass_kg * ix.gravity_mps2
+    load = share * ix.total_mass_kg * ix.gravity_mps2
     m = STANCE_COP_MARGIN_M
     out = tau.copy()
     flex = ix.joint_index(N.side_name(side, "ankle_flex"))

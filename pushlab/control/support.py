@@ -84,15 +84,18 @@ def clip_to_sole(state: SimState, side: int, point_xy: np.ndarray,
 
 
 def split_for_cop(state: SimState, cop_xy: np.ndarray,
-                  feet_down: tuple[bool, bool] | None = None) -> SupportSplit:
+                  feet_down: tuple[bool, bool] | None = None,
+                  toe_x_m: float | None = None,
+                  min_share: float = MIN_LOAD_SHARE) -> SupportSplit:
     """Load shares and pushing points whose combined CoP is ``cop_xy``, or the nearest
     the feet on the ground can do.
 
     With both feet down the share is the CoP's position along the right-to-left ankle
-    line, clipped to [MIN_LOAD_SHARE, 1 - MIN_LOAD_SHARE]; both feet push at their ankle
+    line, clipped to [min_share, 1 - min_share]; both feet push at their ankle
     plus the CoP's offset from that line, each clipped to its sole. One foot down carries
     everything. ``feet_down`` overrides the sensed contacts (a stepping controller carries
-    the body on its stance foot while the swing foot is still touching).
+    the body on its stance foot while the swing foot is still touching); ``toe_x_m``
+    is the soles' front edge (:func:`clip_to_sole`).
     """
     left_down, right_down = state.feet_in_contact if feet_down is None else feet_down
     if not (left_down or right_down):
@@ -100,15 +103,15 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray,
     if left_down != right_down:
         side = 0 if left_down else 1
         share = np.array([1.0, 0.0]) if left_down else np.array([0.0, 1.0])
-        point = clip_to_sole(state, side, cop_xy)
+        point = clip_to_sole(state, side, cop_xy, toe_x_m=toe_x_m)
         return SupportSplit(share, np.tile(point, (2, 1)))
     left, right = state.foot_position(0)[:2], state.foot_position(1)[:2]
     line = left - right
-    t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), MIN_LOAD_SHARE,
-                      1.0 - MIN_LOAD_SHARE))
+    t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), min_share,
+                      1.0 - min_share))
     offset = cop_xy - (right + t * line)
-    points = np.array([clip_to_sole(state, 0, left + offset),
-                       clip_to_sole(state, 1, right + offset)])
+    points = np.array([clip_to_sole(state, 0, left + offset, toe_x_m=toe_x_m),
+                       clip_to_sole(state, 1, right + offset, toe_x_m=toe_x_m)])
     return SupportSplit(np.array([t, 1.0 - t]), points)
 
 
@@ -166,3 +169,97 @@ def force_for_cop(state: SimState, cop_xy: np.ndarray) -> np.ndarray:
     """The horizontal CoM force [N] that a CoP at ``cop_xy`` gives (inverse of the above)."""
     weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
     return (state.com[:2] - cop_xy) * weight / com_height_m(state)
+
+
+def sole_corners(state: SimState, side: int, margin_m: float = SOLE_MARGIN_M,
+                 toe_x_m: float | None = None) -> np.ndarray:
+    """The four (heel/front, medial/lateral) corners (4, 2) of foot ``side``'s sole in the
+    world, ``margin_m`` inside its edges, ``toe_x_m`` replacing the toe tip as in
+    :func:`clip_to_sole`."""
+    ix = state.ix
+    body = ix.foot_body[side]
+    origin = state.data.xpos[body, :2]
+    frame = state.data.xmat[body]
+    fwd = np.array([frame[0], frame[3]])
+    fwd /= max(float(np.linalg.norm(fwd)), 1e-9)
+    lat = np.array([-fwd[1], fwd[0]])
+    front = (ix.sole_toe_x_m if toe_x_m is None else toe_x_m) - margin_m
+    back = ix.sole_heel_x_m + margin_m
+    half = ix.sole_half_width_m - margin_m
+    return np.array([origin + x * fwd + y * lat for x in (back, front) for y in (-half, half)])
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Indices of the convex hull of (n, 2) points, counter-clockwise (monotone chain)."""
+    order = sorted(range(len(points)), key=lambda i: (points[i, 0], points[i, 1]))
+
+    def chain(seq: list[int]) -> list[int]:
+        out: list[int] = []
+        for i in seq:
+            while len(out) >= 2:
+                o, a = points[out[-2]], points[out[-1]]
+                if (a[0] - o[0]) * (points[i, 1] - o[1]) - (a[1] - o[1]) * (points[i, 0] - o[0]) > 0:
+                    break
+                out.pop()
+            out.append(i)
+        return out[:-1]
+
+    return np.array(chain(order) + chain(order[::-1]))
+
+
+def _nearest_on_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
+    ab = b - a
+    s = float(np.clip((p - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0))
+    return a + s * ab, s
+
+
+def hull_split(state: SimState, cop_xy: np.ndarray, margin_m: float = SOLE_MARGIN_M,
+               toe_x_m: float | None = None) -> SupportSplit:
+    """Both feet down: the split whose CoP is the point of the two soles' convex hull
+    nearest ``cop_xy`` (``cop_xy`` itself when inside), exactly. Unlike
+    :func:`split_for_cop`, which shifts both feet's points by the CoP's offset from the
+    ankle line and clips each to its sole, this reaches every point of the support
+    polygon, e.g. the front foot's outer toe when the trailing foot is behind.
+
+    The hull point is written as a convex combination of (at most three) sole corners by
+    a fan triangulation; each foot's share is the weight on its corners and its pushing
+    point their weighted mean.
+    """
+    corners = np.vstack([sole_corners(state, 0, margin_m, toe_x_m),
+                         sole_corners(state, 1, margin_m, toe_x_m)])
+    owner = np.array([0] * 4 + [1] * 4)
+    idx = _hull(corners)
+    poly = corners[idx]
+    n = len(poly)
+    inside = all((poly[(k + 1) % n, 0] - poly[k, 0]) * (cop_xy[1] - poly[k, 1])
+                 - (poly[(k + 1) % n, 1] - poly[k, 1]) * (cop_xy[0] - poly[k, 0]) >= 0
+                 for k in range(n))
+    weights = np.zeros(len(corners))
+    if inside:
+        target = np.asarray(cop_xy, dtype=float)
+        for k in range(1, n - 1):
+            a, b, c = poly[0], poly[k], poly[k + 1]
+            m = np.array([b - a, c - a]).T
+            try:
+                u, v = np.linalg.solve(m, target - a)
+            except np.linalg.LinAlgError:
+                continue
+            if u >= -1e-9 and v >= -1e-9 and u + v <= 1 + 1e-9:
+                weights[idx[0]] += 1 - u - v
+                weights[idx[k]] += u
+                weights[idx[k + 1]] += v
+                break
+    else:
+        best = None
+        for k in range(n):
+            q, s = _nearest_on_segment(np.asarray(cop_xy, dtype=float), poly[k], poly[(k + 1) % n])
+            d = float(np.sum((q - cop_xy) ** 2))
+            if best is None or d < best[0]:
+                best = (d, k, s)
+        _, k, s = best  # type: ignore[misc]
+        weights[idx[k]] += 1 - s
+        weights[idx[(k + 1) % n]] += s
+    share = np.array([weights[owner == f].sum() for f in (0, 1)])
+    point = np.array([(weights[owner == f] @ corners[owner == f]) / max(share[f], 1e-12)
+                      if share[f] > 1e-9 else corners[owner == f].mean(axis=0) for f in (0, 1)])
+    return SupportSplit(share / max(share.sum(), 1e-12), point)

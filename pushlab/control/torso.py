@@ -13,9 +13,10 @@ the actuators will deliver them, i.e. clipped to their limits, and a stance hip 
 beyond its limits is scaled down as a whole rather than clipped per joint. Per-joint
 clipping of a solution over non-orthogonal hip axes turns a pitch demand into a spurious
 yaw torque that spins the stance foot on the floor. For the same reason the stance hip's
-rotation torque is capped at STANCE_YAW_NM, about what the friction of a flat loaded sole
-can hold (μ N times the sole's half length); the pelvis then yields in yaw to the swing
-leg's reaction instead of the foot spinning.
+rotation torque is capped at STANCE_YAW_NM, about what the friction of a loaded foot on
+its toes can hold, and the yaw it cannot deliver goes to the waist rotation (the trunk
+counter-rotates, suggestion of the previous round) rather than the stance foot spinning.
+:func:`support_hip_torques` shares the hold over both hips by load share (Phase 2).
 """
 
 from __future__ import annotations
@@ -26,14 +27,19 @@ import numpy as np
 from pushlab.model import names as N
 from pushlab.sim.state import SimState
 
-KP_NM_PER_RAD = np.array([300.0, 1200.0, 300.0])
+KP_NM_PER_RAD = np.array([150.0, 1200.0, 300.0])
 """Pelvis hold stiffness about the heading frame's (roll, pitch, yaw) axes. Roll is soft:
 with the CoM 0.19 m medial of the stance foot the body must tip toward the swing side as
 a whole, and a stiff roll hold makes the stance leg push its foot outward (a lateral
-hip-strategy force that speeds the fall and slides the foot)."""
-KD_NMS_PER_RAD = 0.1 * KP_NM_PER_RAD
-STANCE_YAW_NM = 40.0
-"""Cap on the stance hip's rotation torque (the floor's yaw friction limit)."""
+hip-strategy force that speeds the fall and slides the foot). 150 (was 300) measured
+better on forward single-step grids; the KD is kp / 10."""
+STANCE_YAW_NM = 10.0
+"""Cap on the stance hip's rotation torque (the floor's yaw friction limit). A pushed
+stance foot is on its toes during the swing (2-5 contacts near the toe joint), where
+40 N*m spun it 30-50° and slid it 0.15 m outward; with 10 N*m it stays within a few
+degrees and the pelvis's yaw demand goes to the waist (WAIST_YAW_SHARE)."""
+WAIST_YAW_SHARE = 1.0
+"""Share of the pelvis yaw demand beyond the hips' cap that the waist rotation takes."""
 
 
 def _rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0) -> np.ndarray:
@@ -62,29 +68,57 @@ def stance_hip_torques(state: SimState, tau: np.ndarray, stance: str, yaw_rad: f
                        pitch_rad: float = 0.0) -> np.ndarray:
     """Replace the stance hip's entries of ``tau`` so the pelvis is held level in roll at
     heading ``yaw_rad`` and pitch ``pitch_rad`` (e.g. the quiescent stance's pitch)."""
+    shares = (1.0, 0.0) if stance == "left" else (0.0, 1.0)
+    return support_hip_torques(state, tau, shares, yaw_rad, pitch_rad)
+
+
+def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, float],
+                        yaw_rad: float, pitch_rad: float = 0.0,
+                        kp: np.ndarray = KP_NM_PER_RAD,
+                        waist_yaw_share: float = WAIST_YAW_SHARE) -> np.ndarray:
+    """The pelvis hold shared by the loaded hips: hip f (left, right) delivers
+    ``shares[f]`` of the pelvis's demand (a hip with share 0 is a swing hip, its torque
+    part of the reaction). Each hip's rotation torque is capped at its share of
+    STANCE_YAW_NM (friction follows the load); the yaw left over is put on the waist
+    rotation (``waist_yaw_share`` of it), so the trunk counter-rotates instead of the
+    stance foot spinning. ``kp`` is the (roll, pitch, yaw) stiffness, kd = kp / 10.
+    """
     d, ix = state.data, state.ix
     body = ix.pelvis_body
     err = _rotation_error(d.xquat[body], yaw_rad, pitch_rad)
     omega = d.cvel[body, :3]
     c, s_ = np.cos(yaw_rad), np.sin(yaw_rad)
     to_heading = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]])
-    tau_w = to_heading.T @ (KP_NM_PER_RAD * (to_heading @ err) - KD_NMS_PER_RAD * (to_heading @ omega))
+    tau_w = to_heading.T @ (kp * (to_heading @ err) - 0.1 * kp * (to_heading @ omega))
     axes = d.xaxis[ix.joint_slice]
-    stance_idx = [ix.joint_index(N.side_name(stance, j)) for j in ("hip_flex", "hip_abd", "hip_rot")]
-    swing = "left" if stance == "right" else "right"
-    others = [ix.joint_index(N.side_name(swing, j)) for j in ("hip_flex", "hip_abd", "hip_rot")]
-    others += [ix.joint_index(j) for j in ("waist_flex", "waist_lat", "waist_rot")]
     limit = ix.torque_limit
+    loaded = [(side, w) for side, w in zip(N.SIDES, shares, strict=True) if w > 0.0]
+    hip_idx = {side: [ix.joint_index(N.side_name(side, j)) for j in ("hip_flex", "hip_abd", "hip_rot")]
+               for side in N.SIDES}
+    others = [i for side, w in zip(N.SIDES, shares, strict=True) if w <= 0.0 for i in hip_idx[side]]
+    waist = [ix.joint_index(j) for j in ("waist_flex", "waist_lat", "waist_rot")]
+    others += waist
     reaction = axes[others].T @ np.clip(tau[others], -limit[others], limit[others])
     demand = -(tau_w + reaction)
-    a = axes[stance_idx].T
-    hip = np.linalg.solve(a, demand)
-    hip[2] = float(np.clip(hip[2], -STANCE_YAW_NM, STANCE_YAW_NM))
-    hip[:2] = np.linalg.lstsq(a[:, :2], demand - a[:, 2] * hip[2], rcond=None)[0]
-    over = float(np.max(np.abs(hip[:2]) / limit[stance_idx[:2]]))
-    hip[:2] /= max(1.0, over)
     out = tau.copy()
-    out[stance_idx] = hip
+    delivered = np.zeros(3)
+    total = sum(w for _, w in loaded)
+    for side, w in loaded:
+        idx = hip_idx[side]
+        part = demand * (w / total)
+        a = axes[idx].T
+        hip = np.linalg.solve(a, part)
+        cap = STANCE_YAW_NM * w
+        hip[2] = float(np.clip(hip[2], -cap, cap))
+        hip[:2] = np.linalg.lstsq(a[:, :2], part - a[:, 2] * hip[2], rcond=None)[0]
+        over = float(np.max(np.abs(hip[:2]) / limit[idx[:2]]))
+        hip[:2] /= max(1.0, over)
+        out[idx] = hip
+        delivered += a @ hip
+    rot = waist[2]
+    a_rot = axes[rot]
+    extra = float((demand - delivered) @ a_rot / max(a_rot @ a_rot, 1e-9))
+    out[rot] = float(np.clip(tau[rot] + extra * waist_yaw_share, -limit[rot], limit[rot]))
     return out
 
 
