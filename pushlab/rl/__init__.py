@@ -1,0 +1,6 @@
+"""Learning: the gymnasium push-recovery environment (registered as
+``pushlab/PushRecovery-v0``)."""
+
+import gymnasium as gym
+
+gym.register(id="pushlab/PushRecovery-v0", entry_point="pushlab.rl.env:PushRecoveryEnv")
