@@ -167,13 +167,17 @@ def _parse_directions(text: str) -> list[float]:
 
 
 def _check_names(strategy: str | None = None, variant: str | None = None) -> None:
-    from pushlab.control.registry import STRATEGIES
-    from pushlab.model.params import VARIANTS
+    """Bad input for an unknown strategy or variant, with the registries' own message."""
+    from pushlab.control.registry import strategy_factory
+    from pushlab.model.params import variant_params
 
-    if strategy is not None and strategy not in STRATEGIES:
-        raise BadInput(f"unknown strategy {strategy!r} (known: {', '.join(STRATEGIES)})")
-    if variant is not None and variant not in VARIANTS:
-        raise BadInput(f"unknown variant {variant!r} (known: {', '.join(VARIANTS)})")
+    try:
+        if strategy is not None:
+            strategy_factory(strategy)
+        if variant is not None:
+            variant_params(variant)
+    except KeyError as e:
+        raise BadInput(e.args[0]) from None
 
 
 PAPER_DIRS = "0,-45,-90,-135,180"

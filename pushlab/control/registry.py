@@ -22,10 +22,14 @@ STRATEGIES: dict[str, StrategyFactory] = {
 }
 
 
-def make_strategy(name: str, q_stance: np.ndarray, **options: object) -> Strategy:
-    """A fresh strategy by name; raises ``KeyError`` naming the unknown strategy."""
+def strategy_factory(name: str) -> StrategyFactory:
+    """The constructor of a named strategy; raises ``KeyError`` naming the unknown one."""
     try:
-        factory = STRATEGIES[name]
+        return STRATEGIES[name]
     except KeyError:
         raise KeyError(f"unknown strategy {name!r} (known: {', '.join(STRATEGIES)})") from None
-    return factory(q_stance, **options)
+
+
+def make_strategy(name: str, q_stance: np.ndarray, **options: object) -> Strategy:
+    """A fresh strategy by name; raises ``KeyError`` naming the unknown strategy."""
+    return strategy_factory(name)(q_stance, **options)

@@ -47,12 +47,19 @@ from pushlab.control.planner import upright_pose
 from pushlab.control.stepping import stepping_leg
 from pushlab.control.support import (
     clip_to_sole,
+    cop_for_force,
     force_for_cop,
     hull_split,
     split_for_cop,
     support_torques,
 )
-from pushlab.control.torso import heading_tilt, pelvis_yaw, stance_hip_torques, support_hip_torques
+from pushlab.control.torso import (
+    body_yaw,
+    heading_tilt,
+    pelvis_yaw,
+    stance_hip_torques,
+    support_hip_torques,
+)
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
 from pushlab.search.controls import ControlTable
@@ -239,8 +246,7 @@ class SteppingStrategy(StanceController):
 
     def _start_upright(self, state: SimState) -> None:
         ankles = np.array([state.foot_position(0), state.foot_position(1)])
-        yaw = np.array([np.arctan2(state.data.xmat[b][3], state.data.xmat[b][0])
-                        for b in state.ix.foot_body])
+        yaw = np.array([body_yaw(state, b) for b in state.ix.foot_body])
         base = dict(zip(N.JOINT_NAMES, self.q_desired, strict=True))
         pose = upright_pose(self.params, ankles, yaw, base)
         self.upright_from = self.targets.copy()
@@ -291,7 +297,7 @@ class SteppingStrategy(StanceController):
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
             f = com_force(state.com, state.com_vel, goal, mass * UPRIGHT_OMEGA_RADPS ** 2,
                           2.0 * mass * UPRIGHT_OMEGA_RADPS)
-        cop = state.com[:2] - f * state.com[2] / (mass * ix.gravity_mps2)
+        cop = cop_for_force(state, f)
         if HOLD_PELVIS_AFTER_TOUCHDOWN and all(state.feet_in_contact):
             split = hull_split(state, cop, STANCE_COP_MARGIN_M, ix.sole_mtp_x_m)
         else:

@@ -127,8 +127,7 @@ def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
     load = state.foot_load_n
     if load is None or not all(state.feet_in_contact):
         return split
-    weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
-    deficit = np.maximum(0.0, MIN_MEASURED_LOAD_SHARE - load / weight)
+    deficit = np.maximum(0.0, MIN_MEASURED_LOAD_SHARE - load / weight_n(state))
     share = split.share + LOAD_FEEDBACK_GAIN * deficit
     return SupportSplit(share / share.sum(), split.point_xy)
 
@@ -154,6 +153,11 @@ def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray
     return tau - on_leg * moment
 
 
+def weight_n(state: SimState) -> float:
+    """Body weight M g [N] under the model's current gravity."""
+    return state.ix.total_mass_kg * -state.model.opt.gravity[2]
+
+
 def com_height_m(state: SimState) -> float:
     """CoM height above the floor (z = 0)."""
     return float(state.com[2])
@@ -161,14 +165,12 @@ def com_height_m(state: SimState) -> float:
 
 def cop_for_force(state: SimState, force_xy_n: np.ndarray) -> np.ndarray:
     """The CoP that makes a horizontal CoM force with no moment about the CoM (LIPM)."""
-    weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
-    return state.com[:2] - force_xy_n * com_height_m(state) / weight
+    return state.com[:2] - force_xy_n * com_height_m(state) / weight_n(state)
 
 
 def force_for_cop(state: SimState, cop_xy: np.ndarray) -> np.ndarray:
     """The horizontal CoM force [N] that a CoP at ``cop_xy`` gives (inverse of the above)."""
-    weight = state.ix.total_mass_kg * -state.model.opt.gravity[2]
-    return (state.com[:2] - cop_xy) * weight / com_height_m(state)
+    return (state.com[:2] - cop_xy) * weight_n(state) / com_height_m(state)
 
 
 def sole_corners(state: SimState, side: int, margin_m: float = SOLE_MARGIN_M,

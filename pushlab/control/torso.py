@@ -58,10 +58,15 @@ def _rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float =
     return err
 
 
+def body_yaw(state: SimState, body: int) -> float:
+    """Heading of a body's x axis [rad]."""
+    frame = state.data.xmat[body]
+    return float(np.arctan2(frame[3], frame[0]))
+
+
 def pelvis_yaw(state: SimState) -> float:
     """Heading of the pelvis's x axis [rad]."""
-    x = state.data.xmat[state.ix.pelvis_body].reshape(3, 3)[:, 0]
-    return float(np.arctan2(x[1], x[0]))
+    return body_yaw(state, state.ix.pelvis_body)
 
 
 def stance_hip_torques(state: SimState, tau: np.ndarray, stance: str, yaw_rad: float,
@@ -126,7 +131,7 @@ def heading_tilt(state: SimState, body: int) -> tuple[float, float]:
     """A body's (pitch, roll) [rad] in its heading frame: the rotations about the heading
     frame's y (nose down positive) and x axes that tilt its z axis from vertical."""
     frame = state.data.xmat[body].reshape(3, 3)
-    yaw = float(np.arctan2(frame[1, 0], frame[0, 0]))
+    yaw = body_yaw(state, body)
     c, s = np.cos(yaw), np.sin(yaw)
     zx, zy, zz = c * frame[0, 2] + s * frame[1, 2], -s * frame[0, 2] + c * frame[1, 2], frame[2, 2]
     return float(np.arctan2(zx, zz)), float(np.arctan2(-zy, zz))

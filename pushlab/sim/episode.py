@@ -117,10 +117,7 @@ class Episode:
 
     def capture_point_m(self) -> np.ndarray:
         """(T, 3) instantaneous capture point per step."""
-        omega = np.sqrt(self.info.gravity_mps2 / np.maximum(self.com_m[:, 2], 1e-6))
-        cp = self.com_m + self.com_vel_mps / omega[:, None]
-        cp[:, 2] = 0.0
-        return cp
+        return Q.capture_point(self.com_m, self.com_vel_mps, self.info.gravity_mps2)
 
 
 def torso_up_z_from_quat(quat_wxyz: np.ndarray) -> np.ndarray:

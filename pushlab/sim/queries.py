@@ -96,9 +96,15 @@ def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
 
 
 def capture_point(com: np.ndarray, com_vel: np.ndarray, gravity_mps2: float) -> np.ndarray:
-    """Instantaneous capture point on the ground, x + ẋ/ω with ω = sqrt(g / z) [m]."""
-    omega = np.sqrt(gravity_mps2 / max(com[2], 1e-6))
-    return np.array([com[0] + com_vel[0] / omega, com[1] + com_vel[1] / omega, 0.0])
+    """Instantaneous capture point on the ground, x + ẋ/ω with ω = sqrt(g / z) [m].
+
+    ``com`` and ``com_vel`` are (3,) or (T, 3); the result has the same shape, z = 0.
+    """
+    com, com_vel = np.asarray(com, dtype=float), np.asarray(com_vel, dtype=float)
+    omega = np.sqrt(gravity_mps2 / np.maximum(com[..., 2:3], 1e-6))
+    cp = com + com_vel / omega
+    cp[..., 2] = 0.0
+    return cp
 
 
 def foot_in_contact(geom_ids: np.ndarray, ix: ModelIndex) -> tuple[bool, bool]:
