@@ -183,6 +183,19 @@ def _check_names(strategy: str | None = None, variant: str | None = None) -> Non
 PAPER_DIRS = "0,-45,-90,-135,180"
 
 
+def _parse_steps(text: str) -> int | None:
+    """``--steps``: a count >= 0, or N for any number (None)."""
+    if text.strip().upper() == "N":
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        raise BadInput(f"--steps must be an integer >= 0 or N, got {text!r}") from None
+    if value < 0:
+        raise BadInput(f"--steps must be an integer >= 0 or N, got {text!r}")
+    return value
+
+
 @app.command()
 def maxpush(
     strategy: Annotated[str, typer.Option(help="Balance strategy.")] = "ankle",
@@ -224,21 +237,23 @@ def limits(
     variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
     duration: Annotated[float, typer.Option(help="Push duration [s].")] = 0.2,
     latency: Annotated[float | None, typer.Option(help="Reaction latency [s] (default: duration).")] = None,
+    steps: Annotated[str, typer.Option(help="Steps allowed: 0, 1, 2, ... or N (any number).")] = "0",
     as_json: Annotated[bool, typer.Option("--json", help="Print the bounds as JSON.")] = False,
 ) -> None:
-    """LIPM capturability bound on the recoverable impulse with 0 steps, per direction."""
+    """LIPM capturability bound on the recoverable impulse with 0, 1, 2 or N steps, per direction."""
     from pushlab.search.limits import limits as run_limits
 
     dirs = _parse_directions(directions)
     _check_names(variant=variant)
     _check_finite("--duration", duration, 0.0, strictly=True)
     _check_finite("--latency", latency, 0.0)
-    results = run_limits(dirs, variant=variant, duration_s=duration, latency_s=latency)
+    n_steps = _parse_steps(steps)
+    results = run_limits(dirs, variant=variant, duration_s=duration, latency_s=latency, steps=n_steps)
     if as_json:
         _emit_json(results)
         return
     table = Table("direction [deg]", "edge [m]", "ΔP bound [kg m/s]", "ΔP/M [m/s]",
-                  "instant ΔP [kg m/s]", title=f"LIPM 0-step bound, {variant}")
+                  "instant ΔP [kg m/s]", title=f"LIPM {steps}-step bound, {variant}")
     for r in results:
         table.add_row(f"{r['direction_deg']:g}", f"{r['edge_distance_m']:.3f}",
                       f"{r['max_impulse_kgms']:.1f}", f"{r['max_impulse_per_mass_mps']:.3f}",
@@ -335,6 +350,9 @@ def bench(
     else:
         for key, value in result.items():
             typer.echo(f"{key}: {value}")
+
+
+from pushlab import cli_paper  # noqa: E402, F401  (registers its commands on ``app``)
 
 
 def main() -> None:

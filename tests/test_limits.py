@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import mujoco
@@ -10,6 +11,7 @@ import pytest
 
 from pushlab.model.builder import load
 from pushlab.search.limits import (
+    capture_extent_m,
     edge_distance_m,
     instant_impulse_kgms,
     limits,
@@ -122,8 +124,24 @@ def test_mirrored_directions_give_equal_bounds(bounds: dict[float, dict]) -> Non
         assert bounds[45.0][key] == pytest.approx(bounds[-45.0][key], abs=1e-6)
 
 
-def test_steps_beyond_zero_are_not_implemented() -> None:
-    with pytest.raises(NotImplementedError, match="steps=1"):
-        lipm_bound(0.0, steps=1)
+def test_each_step_extends_the_bound_toward_the_n_step_limit() -> None:
+    values = [lipm_bound(0.0, steps=s)["max_impulse_kgms"] for s in (0, 1, 2, 3, 8)]
+    limit = lipm_bound(0.0, steps=None)["max_impulse_kgms"]
+    assert all(a < b for a, b in itertools.pairwise(values))
+    assert values[-1] < limit
+    assert values[-1] == pytest.approx(limit, rel=1e-3)
+
+
+def test_one_step_capture_region_by_hand() -> None:
+    """d_1 = e + L exp(-w T): after the swing the capture point is e + (xi - e) e^{wT} and
+    must be within e of the new foot, L further on."""
+    e, L, w, T = 0.1, 0.7, 3.2, 0.3
+    xi = capture_extent_m(e, L, w, T, 1)
+    assert e + (xi - e) * math.exp(w * T) == pytest.approx(L + e)
+    assert capture_extent_m(e, L, w, T, 0) == e
+    assert capture_extent_m(e, 0.0, w, T, None) == pytest.approx(e)
+
+
+def test_negative_steps_are_rejected() -> None:
     with pytest.raises(ValueError, match="steps"):
         lipm_bound(0.0, steps=-1)

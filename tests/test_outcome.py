@@ -80,3 +80,13 @@ def test_a_foot_sliding_three_cm_is_stepped() -> None:
 
 def test_unstable_wins() -> None:
     assert classify(_trace(unstable=True)).failure_reason == "sim_unstable"
+
+
+def test_a_stepping_strategy_must_take_its_number_of_steps() -> None:
+    keep = ~((np.repeat(np.arange(N), 4) >= 600) & (np.repeat(np.arange(N), 4) < 800)
+             & (np.tile([0, 0, 1, 1], N) == 1))
+    steps, sides = np.repeat(np.arange(N), 4)[keep], np.tile([0, 0, 1, 1], N)[keep]
+    one = dict(contact_step=steps, contact_foot_side=sides, in_place=False)
+    assert classify(_trace(**one, required_steps=1)).recovered
+    two = classify(_trace(**one, required_steps=2))
+    assert two.failure_reason == "wrong_step_count" and two.steps_taken == 1

@@ -76,3 +76,9 @@ def test_mirrored_pushes_give_mirrored_com_paths(direction_deg: float) -> None:
     assert cb[:, 0] == pytest.approx(ca[:, 0], abs=1e-4)
     assert cb[:, 1] == pytest.approx(-ca[:, 1], abs=1e-4)
     assert np.abs(ca[:, 1]).max() > 1e-3
+
+
+@pytest.mark.parametrize("variant", ["limb-mass-95", "limb-mass-90", "shank-106"])
+def test_every_model_variant_settles_and_recovers_a_small_push(variant: str) -> None:
+    record = run_trial(TrialSpec("stance", PushSpec(0.0, 25.0, 0.2), variant=variant)).record
+    assert record["recovered"] and record["model_variant"] == variant

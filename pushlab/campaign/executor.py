@@ -13,7 +13,7 @@ import os
 import threading
 import traceback
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,19 @@ def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none") -
         except Exception as e:
             record = {**record, "error": f"logging: {type(e).__name__}: {e}"}
     return record
+
+
+def run_in_order(executor: Executor, specs: list[TrialSpec],
+                 on_trial: Callable[[dict], None] | None = None) -> list[dict]:
+    """:func:`run_one` for every spec on ``executor``; the records in spec order,
+    ``on_trial`` called with each as it finishes."""
+    futures = {executor.submit(run_one, spec): k for k, spec in enumerate(specs)}
+    records: list[dict] = [{}] * len(specs)
+    for future in as_completed(futures):
+        records[futures[future]] = future.result()
+        if on_trial is not None:
+            on_trial(records[futures[future]])
+    return records
 
 
 class InlineExecutor(Executor):

@@ -12,6 +12,7 @@ import hashlib
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -42,6 +43,7 @@ def _success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str) -> Path
     if error.any():
         ax.scatter(x[error], y[error], marker="o", c="grey", s=30, label="error")
     if grid:
+        _domain_outlines(ax, str(rows["model_variant"].iloc[0]))
         ax.set_aspect("equal")
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     ax.grid(alpha=0.3)
@@ -51,6 +53,25 @@ def _success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str) -> Path
         "pushlab_recovered": str(int(ok.sum())),
         "pushlab_trial_ids_sha256": rows_digest(list(rows["trial_id"]))})
     return path
+
+
+def _domain_outlines(ax, variant: str) -> None:
+    """Paper Fig. 4: the nested domain hulls H(S_i) of the shipped ``policies/domains.json``
+    (made by ``pushlab domains``), when they are of this model variant."""
+    from pushlab.control.mixed import DEFAULT_DOMAINS
+    from pushlab.search.domains import Domains
+    from pushlab.search.domains_plot import COLOURS
+
+    if not DEFAULT_DOMAINS.exists():
+        return
+    domains = Domains.load(DEFAULT_DOMAINS)
+    if domains.variant != variant:
+        return
+    for name in domains.points:
+        hull = domains.hull(name, "force")
+        closed = np.vstack([hull, hull[:1]])
+        ax.plot(closed[:, 0], closed[:, 1], color=COLOURS.get(name, "grey"), lw=1.2,
+                label=f"H({name}), policies/domains.json")
 
 
 def write_plots(plot_dir: Path, df: pd.DataFrame, config: CampaignConfig) -> list[Path]:

@@ -48,6 +48,7 @@ class StanceController:
 
     name = "stance"
     in_place = True
+    required_steps: int | None = None
 
     def __init__(self, q_stance: np.ndarray) -> None:
         self.q_desired = np.asarray(q_stance, dtype=float).copy()

@@ -3,7 +3,8 @@
 A strategy sees the simulation state through :class:`pushlab.sim.state.SimState` and
 returns joint torques [N*m] in :data:`pushlab.model.names.JOINT_NAMES` order. It never
 sees the push: the trial loop only tells it when the reaction may start (``activate``,
-called once at the end of the sensory latency, paper Section VI).
+called once at the end of the sensory latency, paper Section VI). The one exception is
+labelled: an oracle strategy (``mixed-oracle``) defines ``observe_push`` and is told it.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ class Strategy(Protocol):
     name: str
     in_place: bool
     """True for strategies whose success requires both feet to stay put."""
+    required_steps: int | None
+    """Steps a success must take (1 single-step, 2 double-step); None: any number."""
 
     @property
     def phase(self) -> str:

@@ -13,6 +13,7 @@ class PassiveController:
 
     name = "none"
     in_place = True
+    required_steps: int | None = None
 
     @property
     def phase(self) -> str:

@@ -9,7 +9,9 @@ import numpy as np
 from pushlab.control.ankle import AnkleStrategy, StanceController
 from pushlab.control.base import Strategy
 from pushlab.control.hip import HipStrategy
+from pushlab.control.mixed import MixedStrategy
 from pushlab.control.passive import PassiveController
+from pushlab.control.single_step import double_step, single_step
 
 StrategyFactory = Callable[..., Strategy]
 """Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""
@@ -19,6 +21,10 @@ STRATEGIES: dict[str, StrategyFactory] = {
     "stance": StanceController,
     "ankle": AnkleStrategy,
     "hip": HipStrategy,
+    "single-step": single_step,
+    "double-step": double_step,
+    "mixed": MixedStrategy,
+    "mixed-oracle": lambda q_stance, **options: MixedStrategy(q_stance, mode="oracle", **options),
 }
 
 

@@ -28,15 +28,15 @@ damping CoP anywhere in the two soles' convex hull behind the toe joints
 (:func:`pushlab.control.support.hull_split`); Phase 3 keeps that and moves the CoM to
 the planner's pelvis position with a CoM spring instead of blending joint angles.
 
-Status (issue 4 open): forward pushes of 40-47 kg m/s have single-step cells for θs
-0.3-0.4, but scattered (neighbours fail by a late sideways drift or a trailing-foot
-re-step); sideways (-90, a crossover step for the unloaded leg) and backward pushes
-have no single-step cell. The stance foot still slides outward 5-15 cm late in the
-swing on the harder pushes.
+Measured (README "Stepping"): with the shipped table one step recovers beyond the in-place
+maximum in all five directions, but the recovering cells of a (θs, θl) grid are few and
+small; sideways (a crossover step of the unloaded leg) no cell recovers, and the double
+step's second swing slides the stance foot, so no double-step table ships.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -115,6 +115,8 @@ pelvis hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω
 planned angles instead straightened the front knee and drove the CoM back at 0.4 m/s
 with nothing to stop it, unloading and dragging the trailing foot."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
+POLICY_DIR = Path(__file__).resolve().parents[2] / "policies"
+"""Shipped control tables: ``policies/<strategy>.json`` (made by ``pushlab search-steps``)."""
 
 
 class SteppingStrategy(StanceController):
@@ -133,6 +135,8 @@ class SteppingStrategy(StanceController):
         self.fixed_controls = controls
         self.table = None if table is None else ControlTable.load(table)
         self.steps = steps
+        self.name = "single-step" if steps == 1 else "double-step"
+        self.required_steps = steps
         self.params = params or HumanoidParams()
         self.swing: str | None = None
         self.runner: PcgRunner | None = None
@@ -380,3 +384,29 @@ def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str, share: float = 
     half = load * (ix.sole_half_width_m - m)
     out[inv] = np.clip(tau[inv], -half, half)
     return out
+
+
+def default_table(strategy: str) -> Path:
+    """The shipped control table of a stepping strategy; raises naming the missing file."""
+    path = POLICY_DIR / f"{strategy}.json"
+    if not path.exists():
+        raise FileNotFoundError(f"no control table at {path}: run `pushlab search-steps` "
+                                f"or pass controls=(θs, θl)")
+    return path
+
+
+def _stepping(steps: int) -> Callable[..., SteppingStrategy]:
+    name = "single-step" if steps == 1 else "double-step"
+
+    def make(q_stance: np.ndarray, controls: tuple[float, float] | None = None,
+             table: str | None = None, **options: object) -> SteppingStrategy:
+        if controls is None and table is None:
+            table = str(default_table(name))
+        return SteppingStrategy(q_stance, controls=controls, table=table, steps=steps, **options)
+
+    make.__doc__ = f"The {name} strategy; controls from the shipped table unless given."
+    return make
+
+
+single_step = _stepping(1)
+double_step = _stepping(2)

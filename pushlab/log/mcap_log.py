@@ -126,7 +126,8 @@ _SIDES = _obj(left=_arr(_STR), right=_arr(_STR))
 META_SCHEMA = _obj(
     "pushlab.Meta",
     trial_id=_STR, pushlab_version=_STR, spec={"type": "object"}, in_place=_BOOL,
-    unstable=_BOOL, n_steps=_INT, timestep_s=_NUM, tf_rate_hz=_NUM, body_names=_arr(_STR),
+    required_steps=_nullable(_INT), unstable=_BOOL, n_steps=_INT, timestep_s=_NUM, tf_rate_hz=_NUM,
+    body_names=_arr(_STR),
     geom_names=_arr(_STR), joint_names=_arr(_STR), phases=_arr(_STR), foot_geoms=_SIDES,
     foot_bodies=_obj(left=_STR, right=_STR), pelvis_body=_STR, thorax_body=_STR,
     standing_pelvis_z_m=_NUM, total_mass_kg=_NUM, gravity_mps2=_NUM)
@@ -191,9 +192,10 @@ def _xyzw(q_wxyz: list) -> dict:
     return {"x": q_wxyz[1], "y": q_wxyz[2], "z": q_wxyz[3], "w": q_wxyz[0]}
 
 
-def in_place_of(spec: TrialSpec) -> bool:
-    """Whether the trial's strategy must keep both feet put (its ``in_place`` flag)."""
-    return bool(make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options).in_place)
+def verdict_rules_of(spec: TrialSpec) -> tuple[bool, int | None]:
+    """The trial strategy's ``in_place`` flag and its ``required_steps``."""
+    strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
+    return bool(strategy.in_place), strategy.required_steps
 
 
 def _state_messages(ep: Episode) -> Iterator[Stamped]:
@@ -285,13 +287,15 @@ def scene_update(variant: str) -> dict:
     return {"deletions": [], "entities": list(entities.values())}
 
 
-def _one_off_messages(result: TrialResult, in_place: bool) -> list[Stamped]:
+def _one_off_messages(result: TrialResult, verdict_rules: tuple[bool, int | None]) -> list[Stamped]:
     """Meta, push and scene at t = 0, the events, and the outcome at the end."""
     spec, ep, info = result.spec, result.episode, result.episode.info
+    in_place, required_steps = verdict_rules
     push = spec.push
     meta = {
         "trial_id": spec.trial_id, "pushlab_version": pushlab.__version__,
-        "spec": spec.to_dict(), "in_place": in_place, "unstable": ep.unstable,
+        "spec": spec.to_dict(), "in_place": in_place, "required_steps": required_steps,
+        "unstable": ep.unstable,
         "n_steps": ep.n_steps, "timestep_s": info.timestep_s, "tf_rate_hz": TF_RATE_HZ,
         "body_names": info.body_names, "geom_names": info.geom_names,
         "joint_names": info.joint_names, "phases": ep.phases,
@@ -334,7 +338,7 @@ def write_mcap(path: str | Path, result: TrialResult) -> Path:
             schema["title"], "jsonschema", json.dumps(schema, separators=(",", ":")).encode()))
             for topic, schema in TOPICS.items()}
         seq: Counter[str] = Counter()
-        stream = heapq.merge(_one_off_messages(result, in_place_of(result.spec)),
+        stream = heapq.merge(_one_off_messages(result, verdict_rules_of(result.spec)),
                              _state_messages(ep), _tf_messages(ep), key=lambda m: m[0])
         for t_ns, topic, msg in stream:
             w.add_message(channel[topic], log_time=t_ns, data=_encode(msg), publish_time=t_ns,
@@ -392,7 +396,8 @@ def trace_from_mcap(path: str | Path) -> Trace:
         contact_step=steps, contact_foot_side=sides,
         push_start_s=float(push["start_s"]), push_end_s=float(push["end_s"]),
         standing_pelvis_z_m=float(meta["standing_pelvis_z_m"]),
-        in_place=bool(meta["in_place"]), unstable=bool(meta["unstable"]))
+        in_place=bool(meta["in_place"]), unstable=bool(meta["unstable"]),
+        required_steps=meta.get("required_steps"))
 
 
 def recover_mcap(src: str | Path, dst: str | Path) -> int:

@@ -12,9 +12,8 @@ so the controls carry over to the mirrored leg unchanged).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +21,9 @@ from scipy import ndimage
 from scipy.interpolate import RBFInterpolator
 
 import pushlab
+from pushlab.search.artifact import load_json, save_json
 
-TABLE_FORMAT = 1
+TABLE_FORMAT = 2
 
 
 @dataclass(frozen=True)
@@ -47,28 +47,22 @@ class ControlTable:
     strategy: str
     variant: str
     samples: list[ControlSample]
-    grid_s_rad: list[float] = field(default_factory=list)
-    grid_l_rad: list[float] = field(default_factory=list)
+    search: dict = field(default_factory=dict)
+    """How the samples were found (the search config), for reproduction."""
     pushlab_version: str = pushlab.__version__
     format: int = TABLE_FORMAT
 
     def save(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(asdict(self), indent=2) + "\n")
-        return path
+        return save_json(self, path)
 
     @staticmethod
     def load(path: str | Path) -> ControlTable:
-        raw = json.loads(Path(path).read_text())
-        if raw.get("format") != TABLE_FORMAT:
-            raise ValueError(f"{path}: control table format {raw.get('format')} is not "
-                             f"{TABLE_FORMAT}")
+        raw = load_json(path, "control table", TABLE_FORMAT)
         samples = [ControlSample(s["direction_deg"], s["impulse_kgms"], tuple(s["com_vel_mps"]),
                                  tuple(s["controls_rad"]), s["success_fraction"],
                                  s["region_cells"]) for s in raw["samples"]]
-        return ControlTable(raw["strategy"], raw["variant"], samples, raw["grid_s_rad"],
-                            raw["grid_l_rad"], raw["pushlab_version"], raw["format"])
+        return ControlTable(raw["strategy"], raw["variant"], samples, raw["search"],
+                            raw["pushlab_version"], raw["format"])
 
     def surface(self) -> Callable[[np.ndarray], np.ndarray]:
         """c(v) for (N, 2) velocities in the right half-plane (v_y <= 0)."""

@@ -88,13 +88,17 @@ def _islands(evaluations: list[tuple[float, bool]],
 
 def max_impulse(recovers: Callable[[float], bool], *, start_kgms: float = 10.0,
                 tol_kgms: float = 1.0, max_kgms: float = 400.0, grid_kgms: float = 5.0,
-                margin_steps: int = 2) -> SearchResult:
+                margin_steps: int = 2, floor_kgms: float = 0.0) -> SearchResult:
     """Largest impulse [kg m/s] that ``recovers``, and its robust form (paper V, Fig. 3a).
 
     Doubles from ``start_kgms`` until a failure or ``max_kgms``, then bisects the bracket to
     ``tol_kgms``; if ``start_kgms`` already fails it bisects [0, start] (0 when nothing
     above ``tol_kgms`` recovers). Then every multiple of ``grid_kgms`` up to the answer
     plus ``margin_steps`` grid steps (at most ``max_kgms``) is evaluated too.
+
+    ``floor_kgms`` > 0 restricts the grid and the robust max to impulses above it: a
+    stepping strategy is measured above the in-place maximum it takes over from (paper V,
+    the domain Ω(S_i) = H(S_i) − H(S_i−1)), where stepping for a small push is not asked of it.
     """
     if not 0 < start_kgms <= max_kgms:
         raise ValueError(f"need 0 < start_kgms <= max_kgms, got {start_kgms}, {max_kgms}")
@@ -110,15 +114,18 @@ def max_impulse(recovers: Callable[[float], bool], *, start_kgms: float = 10.0,
             x = min(2.0 * lo, max_kgms)
             lo, hi = (x, None) if f(x) else (lo, x)
     else:
-        lo, hi = 0.0, start_kgms
+        lo, hi = min(floor_kgms, start_kgms), start_kgms
     if hi is not None:
         while hi - lo > tol_kgms:
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if f(mid) else (lo, mid)
     top_kgms = min(lo + margin_steps * grid_kgms, max_kgms)
     for k in range(1, math.floor(top_kgms / grid_kgms + 1e-9) + 1):
-        f(k * grid_kgms)
-    evaluations = sorted(f.results.items())
+        if k * grid_kgms > floor_kgms:
+            f(k * grid_kgms)
+    evaluations = [(i, ok) for i, ok in sorted(f.results.items()) if i > floor_kgms]
+    if floor_kgms > 0 and lo <= floor_kgms:
+        lo = 0.0  # nothing above the floor recovered
     first_fail = min((i for i, ok in evaluations if not ok), default=math.inf)
     robust = max((i for i, ok in evaluations if ok and i < first_fail), default=0.0)
     return SearchResult(max_impulse_kgms=lo, robust_max_impulse_kgms=min(robust, lo),
@@ -129,7 +136,7 @@ def max_impulse(recovers: Callable[[float], bool], *, start_kgms: float = 10.0,
 def maxpush_direction(strategy: str, direction_deg: float, *, variant: str = "nominal",
                       duration_s: float = 0.2, tol_kgms: float = 1.0, grid_kgms: float = 5.0,
                       start_kgms: float = 10.0, max_kgms: float = 400.0,
-                      options: dict | None = None) -> dict:
+                      options: dict | None = None, floor_kgms: float = 0.0) -> dict:
     """The max push of ``strategy`` in one direction, as the JSON object the CLI prints.
 
     Each evaluation is a physics trial (DESIGN push protocol) of a force pulse of
@@ -145,7 +152,7 @@ def maxpush_direction(strategy: str, direction_deg: float, *, variant: str = "no
         return bool(records[impulse_kgms]["recovered"])
 
     res = max_impulse(recovers, start_kgms=start_kgms, tol_kgms=tol_kgms, max_kgms=max_kgms,
-                      grid_kgms=grid_kgms)
+                      grid_kgms=grid_kgms, floor_kgms=floor_kgms)
     mass_kg = ModelIndex.of(load(variant)[0]).total_mass_kg
     best = records.get(res.max_impulse_kgms)
     above = min((i for i, ok in res.evaluations if not ok and i > res.max_impulse_kgms),
@@ -166,6 +173,7 @@ def maxpush_direction(strategy: str, direction_deg: float, *, variant: str = "no
         "failure_reason_above": None if above is None else records[above]["failure_reason"],
         "tol_kgms": tol_kgms,
         "grid_kgms": grid_kgms,
+        "floor_kgms": floor_kgms,
     }
 
 
@@ -173,28 +181,36 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
             workers: int | None = None, progress: Callable[[dict], None] | None = None,
             duration_s: float = 0.2, tol_kgms: float = 1.0, grid_kgms: float = 5.0,
             start_kgms: float = 10.0, max_kgms: float = 400.0,
-            options: dict | None = None) -> list[dict]:
+            options: dict | None = None, floors_kgms: list[float] | None = None) -> list[dict]:
     """:func:`maxpush_direction` for each direction, in the given order (paper V, Fig. 3a).
 
     Directions run in ``workers`` processes (default: all CPUs; 1 runs serially in this
     process). ``progress`` is called with each direction's result as it finishes.
+    ``floors_kgms`` (per direction) measures above a lower strategy's max (see
+    :func:`max_impulse`); the search then starts one grid step above the floor.
     """
-    job = partial(maxpush_direction, strategy, variant=variant, duration_s=duration_s,
-                  tol_kgms=tol_kgms, grid_kgms=grid_kgms, start_kgms=start_kgms,
+    floors = floors_kgms or [0.0] * len(directions_deg)
+    if len(floors) != len(directions_deg):
+        raise ValueError(f"need one floor per direction, got {len(floors)} for {len(directions_deg)}")
+
+    common = dict(variant=variant, duration_s=duration_s, tol_kgms=tol_kgms, grid_kgms=grid_kgms,
                   max_kgms=max_kgms, options=options)
+    jobs = [partial(maxpush_direction, strategy, d, floor_kgms=floor,
+                    start_kgms=start_kgms if floor <= 0 else floor + grid_kgms, **common)
+            for d, floor in zip(directions_deg, floors, strict=True)]
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     n_workers = min(workers or os.cpu_count() or 1, len(directions_deg))
     results: list[dict] = []
     if n_workers <= 1:
-        for direction in directions_deg:
-            results.append(job(direction))
+        for job in jobs:
+            results.append(job())
             if progress is not None:
                 progress(results[-1])
         return results
     by_index: dict[int, dict] = {}
     with ProcessPoolExecutor(n_workers, mp_context=mp.get_context(MP_START_METHOD)) as pool:
-        futures = {pool.submit(job, d): i for i, d in enumerate(directions_deg)}
+        futures = {pool.submit(job): i for i, job in enumerate(jobs)}
         for future in as_completed(futures):
             by_index[futures[future]] = future.result()
             if progress is not None:

@@ -3,7 +3,8 @@
 Within ``settle_s`` after the push ends: no geom but the feet ever touches the ground,
 the pelvis never drops below 70 % of its standing height, and at the end the horizontal
 CoM speed is under 0.05 m/s and the trunk is within 20° of upright. In-place strategies
-must also keep both feet where they were (no lift-off, slide under 3 cm).
+must also keep both feet where they were (no lift-off, slide under 3 cm); stepping
+strategies must take exactly their number of steps (a single step is one touchdown).
 
 :func:`classify` is a pure function of a :class:`Trace`, so the verdict can be re-derived
 from any log that holds these arrays (the MCAP test does exactly that).
@@ -23,7 +24,8 @@ IN_PLACE_SLIDE_M = 0.03
 LIFTOFF_MIN_S = 0.02
 """A foot must be off the floor this long for its landing to count as a step."""
 
-FAILURE_REASONS = ("sim_unstable", "non_foot_contact", "pelvis_low", "not_settled", "stepped")
+FAILURE_REASONS = ("sim_unstable", "non_foot_contact", "pelvis_low", "not_settled", "stepped",
+                   "wrong_step_count")
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,8 @@ class Trace:
     standing_pelvis_z_m: float
     in_place: bool
     unstable: bool
+    required_steps: int | None = None
+    """Touchdowns a success must have (a single-step recovery takes exactly one); None: any."""
 
 
 @dataclass(frozen=True)
@@ -139,4 +143,6 @@ def classify(trace: Trace) -> Outcome:
         lifted = ~down[t >= trace.push_start_s].all()
         if lifted or max_disp >= IN_PLACE_SLIDE_M:
             return done("stepped")
+    if trace.required_steps is not None and len(touchdowns) != trace.required_steps:
+        return done("wrong_step_count")
     return done(None)

@@ -36,10 +36,17 @@ def com_jacobian(model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> 
 
 
 def contact_normal_forces(data: mujoco.MjData, ncon: int) -> np.ndarray:
-    """Normal force [N] of the first ``ncon`` contacts (pyramidal cones: sum of the facets)."""
+    """Normal force [N] of the first ``ncon`` contacts (pyramidal cones: sum of the facets);
+    0 for a contact that is not in the constraint solve (``efc_address`` -1)."""
     con = data.contact
     adr = con.efc_address[:ncon]
     dims = con.dim[:ncon]
+    if ncon == 0 or (adr < 0).any():
+        out = np.zeros(ncon)
+        solved = np.flatnonzero(adr >= 0)
+        if len(solved):
+            out[solved] = [data.efc_force[adr[k]:adr[k] + max(1, 2 * (dims[k] - 1))].sum() for k in solved]
+        return out
     if np.all(dims == dims[0]):
         if dims[0] == 1:
             return data.efc_force[adr]

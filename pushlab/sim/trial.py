@@ -141,6 +141,8 @@ def simulate(spec: TrialSpec) -> tuple[Episode, float]:
     state = SimState(model, data, ix)
     strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
     strategy.reset(state)
+    if hasattr(strategy, "observe_push"):  # oracle strategies only (pushlab.control.mixed)
+        strategy.observe_push(spec.push)
     dt = model.opt.timestep
     n_steps = round(spec.end_s / dt)
     rec = Recorder(model, n_steps)
@@ -185,7 +187,8 @@ def _fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z:
     return bool(data.xpos[ix.pelvis_body, 2] < low_z or (ix.geom_foot_side[floor_geoms] < 0).any())
 
 
-def trace_of(episode: Episode, spec: TrialSpec, in_place: bool) -> Trace:
+def trace_of(episode: Episode, spec: TrialSpec, in_place: bool,
+             required_steps: int | None = None) -> Trace:
     """The outcome inputs of an Episode."""
     return Trace(
         time_s=episode.time_s, pelvis_z_m=episode.pelvis_z_m, com_vel_mps=episode.com_vel_mps,
@@ -194,7 +197,7 @@ def trace_of(episode: Episode, spec: TrialSpec, in_place: bool) -> Trace:
         contact_foot_side=episode.info.foot_side_of_geom(episode.contact_geom),
         push_start_s=spec.push.start_s, push_end_s=spec.push.end_s,
         standing_pelvis_z_m=episode.info.standing_pelvis_z_m, in_place=in_place,
-        unstable=episode.unstable)
+        unstable=episode.unstable, required_steps=required_steps)
 
 
 def _round(x: float | None, nd: int = 6) -> float | None:
@@ -251,7 +254,7 @@ def run_trial(spec: TrialSpec) -> TrialResult:
     """Simulate, classify and summarise one trial."""
     episode, _ = simulate(spec)
     strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
-    outcome = classify(trace_of(episode, spec, strategy.in_place))
+    outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
     return TrialResult(spec, episode, outcome, trial_record(spec, episode, outcome))
 
 

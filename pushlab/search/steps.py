@@ -1,0 +1,185 @@
+"""Offline search for where to step (paper IV-A, V): the step controls per sample push.
+
+For every sample push (direction, impulse) a grid over the swing-hip controls
+c = (θs, θl) is simulated with the stepping strategy; the most robust successful cell
+(:func:`pushlab.search.controls.robust_cell`) is kept, then a finer grid (half the
+spacing, same size) centred on it is searched and the pick is repeated ("coarse to
+fine"). Each sample stores the CoM velocity at push end, which is what the controller
+measures before it acts, so the table's surface c(v) is looked up on the same quantity.
+Samples without any recovering cell are reported and left out of the table.
+
+The search is described by a YAML file (``configs/search_steps.yaml``): the strategy, the
+model variant, the sample pushes and, per direction, the coarse grid ranges.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from concurrent.futures import Executor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from pushlab.campaign.executor import run_in_order
+from pushlab.search.controls import ControlSample, ControlTable, robust_cell
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec
+
+PUSH_DURATION_S = 0.2
+"""The protocol's push duration (DESIGN.md "Push protocol")."""
+_SAMPLE_KEYS = {"direction_deg", "impulses_kgms", "theta_s_rad", "theta_l_rad"}
+_TOP_KEYS = {"strategy", "variant", "refine_rounds", "samples"}
+
+
+class SearchConfigError(ValueError):
+    """A search-steps config names a bad key or value."""
+
+
+@dataclass(frozen=True)
+class SampleGrid:
+    """The sample pushes of one direction and the coarse grid over (θs, θl) [rad]."""
+
+    direction_deg: float
+    impulses_kgms: tuple[float, ...]
+    theta_s_rad: tuple[float, ...]
+    theta_l_rad: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class StepSearchConfig:
+    strategy: str
+    variant: str
+    refine_rounds: int
+    samples: tuple[SampleGrid, ...]
+
+
+def _axis(raw: object, key: str) -> tuple[float, ...]:
+    """``[start, stop, count]`` → ``count`` evenly spaced values from start to stop."""
+    if not (isinstance(raw, list) and len(raw) == 3 and int(raw[2]) >= 2):
+        raise SearchConfigError(f"{key}: expected [start, stop, count >= 2], got {raw!r}")
+    return tuple(float(x) for x in np.linspace(float(raw[0]), float(raw[1]), int(raw[2])))
+
+
+def load_config(path: str | Path) -> StepSearchConfig:
+    """Read and validate a search-steps YAML; errors name the key and the value."""
+    raw = yaml.safe_load(Path(path).read_text())
+    if not isinstance(raw, dict):
+        raise SearchConfigError(f"{path}: expected a mapping at the top")
+    unknown = set(raw) - _TOP_KEYS
+    if unknown:
+        raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_TOP_KEYS))})")
+    samples = []
+    for k, item in enumerate(raw.get("samples") or []):
+        bad = set(item) - _SAMPLE_KEYS
+        if bad:
+            raise SearchConfigError(f"samples[{k}]: unknown key {sorted(bad)[0]!r}")
+        impulses = tuple(float(x) for x in item["impulses_kgms"])
+        if any(i <= 0 for i in impulses):
+            raise SearchConfigError(f"samples[{k}].impulses_kgms: must be > 0, got {list(impulses)}")
+        samples.append(SampleGrid(float(item["direction_deg"]), impulses,
+                                  _axis(item["theta_s_rad"], f"samples[{k}].theta_s_rad"),
+                                  _axis(item["theta_l_rad"], f"samples[{k}].theta_l_rad")))
+    if not samples:
+        raise SearchConfigError("samples: at least one sample is needed")
+    rounds = int(raw.get("refine_rounds", 1))
+    if rounds < 0:
+        raise SearchConfigError(f"refine_rounds: must be >= 0, got {rounds}")
+    return StepSearchConfig(str(raw.get("strategy", "single-step")), str(raw.get("variant", "nominal")),
+                            rounds, tuple(samples))
+
+
+@dataclass(frozen=True)
+class CellResult:
+    """One searched push: the grid, which cells recovered, and the CoM velocity at push end."""
+
+    direction_deg: float
+    impulse_kgms: float
+    theta_s_rad: tuple[float, ...]
+    theta_l_rad: tuple[float, ...]
+    success: np.ndarray
+    com_vel_mps: tuple[float, float]
+
+
+def _specs(strategy: str, variant: str, direction_deg: float, impulse_kgms: float,
+           theta_s: Iterable[float], theta_l: Iterable[float]) -> list[TrialSpec]:
+    push = PushSpec(direction_deg, impulse_kgms / PUSH_DURATION_S, PUSH_DURATION_S)
+    return [TrialSpec(strategy, push, variant=variant,
+                      options={"controls": (round(s, 6), round(lat, 6))})
+            for s in theta_s for lat in theta_l]
+
+
+def run_grid(executor: Executor, strategy: str, variant: str, direction_deg: float,
+             impulse_kgms: float, theta_s: tuple[float, ...], theta_l: tuple[float, ...],
+             on_trial: Callable[[dict], None] | None = None) -> CellResult:
+    """Simulate every cell of a (θs, θl) grid for one push."""
+    specs = _specs(strategy, variant, direction_deg, impulse_kgms, theta_s, theta_l)
+    records = run_in_order(executor, specs, on_trial)
+    errors = [r["error"] for r in records if r.get("error")]
+    if errors:
+        raise RuntimeError(f"a search trial raised: {errors[0]}")
+    success = np.array([bool(r["recovered"]) and r["steps_taken"] is not None for r in records])
+    vel = records[0]["com_vel_at_push_end_mps"]
+    return CellResult(direction_deg, impulse_kgms, theta_s, theta_l,
+                      success.reshape(len(theta_s), len(theta_l)), (float(vel[0]), float(vel[1])))
+
+
+def _finer(values: tuple[float, ...], centre: float) -> tuple[float, ...]:
+    """As many values at half the spacing, centred on ``centre``."""
+    half = (values[1] - values[0]) / 2
+    n = len(values)
+    return tuple(float(centre + half * (k - (n - 1) / 2)) for k in range(n))
+
+
+def search_push(executor: Executor, strategy: str, variant: str, direction_deg: float,
+                impulse_kgms: float, theta_s: tuple[float, ...], theta_l: tuple[float, ...],
+                refine_rounds: int = 1,
+                on_trial: Callable[[dict], None] | None = None) -> tuple[ControlSample | None, CellResult]:
+    """The most robust controls for one push, coarse to fine; None when no cell recovers.
+
+    Returns the sample and the coarse grid's result (for plots and the report).
+    """
+    coarse = run_grid(executor, strategy, variant, direction_deg, impulse_kgms, theta_s, theta_l, on_trial)
+    result, sample = coarse, None
+    for round_ in range(refine_rounds + 1):
+        pick = robust_cell(result.success)
+        if pick is None:
+            break
+        (i, j), size = pick
+        sample = ControlSample(direction_deg, impulse_kgms, coarse.com_vel_mps,
+                               (result.theta_s_rad[i], result.theta_l_rad[j]),
+                               float(result.success.mean()), size)
+        if round_ == refine_rounds:
+            break
+        fine_s = _finer(result.theta_s_rad, result.theta_s_rad[i])
+        fine_l = _finer(result.theta_l_rad, result.theta_l_rad[j])
+        result = run_grid(executor, strategy, variant, direction_deg, impulse_kgms, fine_s, fine_l, on_trial)
+    return sample, coarse
+
+
+def trials_per_push(grid: SampleGrid, refine_rounds: int) -> int:
+    """Trials a push takes at most (for progress bars)."""
+    return len(grid.theta_s_rad) * len(grid.theta_l_rad) * (refine_rounds + 1)
+
+
+def search_steps(config: StepSearchConfig, executor: Executor,
+                 on_trial: Callable[[dict], None] | None = None,
+                 on_push: Callable[[CellResult, ControlSample | None], None] | None = None,
+                 ) -> tuple[ControlTable, list[CellResult]]:
+    """Search every sample push of ``config``; the control table of the pushes that have
+    a recovering cell, and every push's coarse grid."""
+    samples: list[ControlSample] = []
+    grids: list[CellResult] = []
+    for grid in config.samples:
+        for impulse in grid.impulses_kgms:
+            sample, coarse = search_push(executor, config.strategy, config.variant, grid.direction_deg,
+                                         impulse, grid.theta_s_rad, grid.theta_l_rad,
+                                         config.refine_rounds, on_trial)
+            grids.append(coarse)
+            if sample is not None:
+                samples.append(sample)
+            if on_push is not None:
+                on_push(coarse, sample)
+    table = ControlTable(config.strategy, config.variant, samples, asdict(config))
+    return table, grids

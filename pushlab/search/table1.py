@@ -1,0 +1,83 @@
+"""Table I (paper VI): max pushes forward, sideways and backward, beside the paper's rows.
+
+The paper's numbers are quoted from its Table I and text ("for forward pushes with our
+controller the maximum CoM velocity is 1.06 m/s; for pushes sideways, 1.01 m/s; for
+backward pushes, 0.75 m/s"). This model's rows are measured: the max-push search of the
+configured strategy, the CoM velocity at push end of that push, and its fraction of the
+LIPM capturability bound with 0, 1, 2 and any number of steps (:mod:`pushlab.search.limits`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from pushlab.search.limits import lipm_bound
+from pushlab.search.maxpush import maxpush
+
+PAPER_ROWS: tuple[tuple[str, str, dict[str, float]], ...] = (
+    ("[11]", "omnidirectional in-place only", {"forward": 20, "sideways": 30, "backward": 16.25}),
+    ("[16]", "omnidirectional in-place only", {"forward": 50, "sideways": 20, "backward": 30}),
+    ("[15]", "single direction in-place only", {"forward": 30}),
+    ("Yin & van de Panne", "omnidirectional multiple strategies",
+     {"forward": 90, "sideways": 90, "backward": 60}),
+)
+"""ΔP [kg m/s] of Table I (ref. [7], 0.2, is flagged by the paper itself as doubtful)."""
+PAPER_VELOCITY_MPS = {"forward": 1.06, "sideways": 1.01, "backward": 0.75}
+"""The paper's max CoM velocities ΔP/M (VI)."""
+BOUND_STEPS: tuple[int | None, ...] = (0, 1, 2, None)
+_KEYS = {"strategy", "variant", "directions_deg", "tol_kgms", "grid_kgms"}
+
+
+@dataclass(frozen=True)
+class Table1Config:
+    strategy: str
+    variant: str
+    directions_deg: dict[str, float]
+    tol_kgms: float
+    grid_kgms: float
+
+
+def load_table1_config(path: str | Path) -> Table1Config:
+    """Read ``configs/table1.yaml``; errors name the bad key or value."""
+    raw = yaml.safe_load(Path(path).read_text()) or {}
+    unknown = set(raw) - _KEYS
+    if unknown:
+        raise ValueError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_KEYS))})")
+    dirs = {str(k): float(v) for k, v in (raw.get("directions_deg") or {}).items()}
+    if not dirs:
+        raise ValueError("directions_deg: at least one named direction is needed")
+    tol, grid = float(raw.get("tol_kgms", 1.0)), float(raw.get("grid_kgms", 5.0))
+    if tol <= 0 or grid <= 0:
+        raise ValueError(f"tol_kgms and grid_kgms must be > 0, got {tol}, {grid}")
+    return Table1Config(str(raw.get("strategy", "mixed")), str(raw.get("variant", "nominal")), dirs,
+                        tol, grid)
+
+
+def step_label(steps: int | None) -> str:
+    return "N" if steps is None else str(steps)
+
+
+def run_table1(config: Table1Config, workers: int | None = None, progress=None) -> list[dict]:
+    """One row per named direction: the measured max push and its bound fractions."""
+    names = list(config.directions_deg)
+    found = maxpush(config.strategy, [config.directions_deg[n] for n in names], variant=config.variant,
+                    workers=workers, tol_kgms=config.tol_kgms, grid_kgms=config.grid_kgms, progress=progress)
+    rows = []
+    for name, r in zip(names, found, strict=True):
+        bounds = {step_label(s): lipm_bound(r["direction_deg"], variant=config.variant,
+                                            steps=s)["max_impulse_kgms"] for s in BOUND_STEPS}
+        rows.append({
+            "direction": name, "direction_deg": r["direction_deg"], "strategy": config.strategy,
+            "max_impulse_kgms": r["max_impulse_kgms"],
+            "max_impulse_per_mass_mps": r["max_impulse_per_mass_mps"],
+            "robust_max_impulse_kgms": r["robust_max_impulse_kgms"],
+            "com_vel_at_push_end_mps": r["com_vel_at_push_end_mps"],
+            "lipm_bound_kgms": bounds,
+            "fraction_of_bound": {k: r["max_impulse_kgms"] / b for k, b in bounds.items()},
+            "paper_max_impulse_kgms": PAPER_ROWS[-1][2].get(name),
+            "paper_max_impulse_per_mass_mps": PAPER_VELOCITY_MPS.get(name),
+        })
+    return rows

@@ -1,0 +1,86 @@
+"""Strategy domains (paper V, Fig. 3) and the mixed controller that picks from them."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlab.search.domains import DomainPoint, Domains, mirrored
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec, run_trial
+
+DIRS = (0.0, -45.0, -90.0, -135.0, 180.0)
+
+
+def _domains(radius_n: dict[str, float]) -> Domains:
+    """Round domains: each strategy's max push is ``radius_n`` in every direction."""
+    points = {}
+    for name, r in radius_n.items():
+        pts = []
+        for d in DIRS:
+            a = math.radians(d)
+            f = (r * math.cos(a), r * math.sin(a))
+            pts.append(DomainPoint(d, r * 0.2, f, (f[0] * 0.2 / 75, f[1] * 0.2 / 75)))
+        points[name] = pts
+    return Domains("nominal", 0.2, points)
+
+
+def test_hulls_are_mirror_symmetric_and_nested() -> None:
+    dom = _domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0})
+    for name in dom.points:
+        hull = dom.hull(name)
+        assert {tuple(np.round(p, 6)) for p in hull} == {tuple(np.round(p * [1, -1], 6)) for p in hull}
+    assert len(mirrored(dom.points["hip"])) == 8
+
+
+@pytest.mark.parametrize(("force", "expected"), [
+    ((50.0, 0.0), "hip"), ((0.0, -150.0), "single-step"), ((-250.0, 0.0), "double-step"),
+    ((0.0, 900.0), "double-step")])
+def test_the_lowest_strategy_whose_domain_holds_the_push_is_picked(force, expected) -> None:
+    dom = _domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0})
+    assert dom.pick(np.array(force), "force") == expected
+    assert dom.pick(np.array(force) * 0.2 / 75, "velocity") == expected
+
+
+def test_mixed_runs_the_picked_strategy_exactly(tmp_path: Path) -> None:
+    """With every push inside the in-place domain, mixed is the hip strategy bit for bit."""
+    path = _domains({"hip": 1000.0}).save(tmp_path / "d.json")
+    push = PushSpec(-90.0, 60.0, 0.2)
+    mixed = run_trial(TrialSpec("mixed", push, options={"domains": str(path)}))
+    hip = run_trial(TrialSpec("hip", push))
+    assert mixed.record["recovered"] and hip.record["recovered"]
+    assert np.array_equal(mixed.episode.qpos, hip.episode.qpos)
+    picks = [e for e in mixed.episode.events if e[1] == "strategy_pick"]
+    assert picks and picks[0][2]["strategy"] == "hip"
+
+
+def test_oracle_mode_picks_by_the_push_force(tmp_path: Path) -> None:
+    path = _domains({"hip": 100.0, "single-step": 2000.0}).save(tmp_path / "d.json")
+    push = PushSpec(0.0, 150.0, 0.2)
+    oracle = run_trial(TrialSpec("mixed-oracle", push, options={"domains": str(path), "margin": 1.0}))
+    picks = [e[2]["strategy"] for e in oracle.episode.events if e[1] == "strategy_pick"]
+    assert picks == ["single-step"]
+
+
+def test_domains_round_trip_and_plot(tmp_path: Path) -> None:
+    from pushlab.search.domains_plot import plot_domains
+
+    dom = _domains({"hip": 100.0, "single-step": 200.0})
+    again = Domains.load(dom.save(tmp_path / "d.json"))
+    assert again.points == dom.points
+    png = plot_domains(again, tmp_path / "fig3.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_table1_config_errors_name_the_key(tmp_path: Path, monkeypatch, capsys) -> None:
+    from pushlab.cli import main
+
+    path = tmp_path / "t1.yaml"
+    path.write_text("strategy: mixed\ndirections: {forward: 0}\n")
+    monkeypatch.setattr("sys.argv", ["pushlab", "table1", "--config", str(path)])
+    with pytest.raises(SystemExit) as e:
+        main()
+    assert e.value.code == 2 and "unknown key 'directions'" in capsys.readouterr().err

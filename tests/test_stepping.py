@@ -1,0 +1,96 @@
+"""Stepping strategies (paper IV): the offline search finds controls that recover their
+pushes with exactly one step, as the record and the logged contacts both say."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlab.campaign.executor import InlineExecutor
+from pushlab.cli import main
+from pushlab.log.mcap_log import trace_from_mcap, write_mcap
+from pushlab.search.controls import ControlTable
+from pushlab.search.steps import SearchConfigError, load_config, search_push
+from pushlab.sim.outcome import classify
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec, run_trial
+
+FORWARD_KGMS = 30.0
+"""Beyond every in-place strategy's forward max (hip: 25 kg m/s)."""
+
+
+@pytest.fixture(scope="module")
+def searched():
+    """search-steps on one forward push with a small grid (no refinement)."""
+    theta_s = (0.2, 0.3, 0.4)
+    theta_l = (0.15, 0.25, 0.35)
+    return search_push(InlineExecutor(), "single-step", "nominal", 0.0, FORWARD_KGMS,
+                       theta_s, theta_l, refine_rounds=0)
+
+
+def _trial(controls: tuple[float, float], direction_deg: float = 0.0, impulse_kgms: float = FORWARD_KGMS):
+    push = PushSpec(direction_deg, impulse_kgms / 0.2, 0.2)
+    return run_trial(TrialSpec("single-step", push, options={"controls": controls}))
+
+
+def test_found_controls_recover_with_one_step_in_record_and_log(searched, tmp_path: Path) -> None:
+    sample, grid = searched
+    assert sample is not None, f"no cell of the grid recovered: {grid.success}"
+    result = _trial(sample.controls_rad)
+    assert result.record["recovered"] and result.record["steps_taken"] == 1
+    assert result.record["touchdowns"][0]["side"] == result.record["stepping_foot"]
+    logged = classify(trace_from_mcap(write_mcap(tmp_path / "step.mcap", result)))
+    assert logged.recovered and logged.steps_taken == 1
+    assert logged.stepping_foot == result.record["stepping_foot"]
+    assert sample.com_vel_mps == pytest.approx(tuple(result.record["com_vel_at_push_end_mps"]))
+
+
+def test_the_searched_table_serves_its_own_push(searched, tmp_path: Path) -> None:
+    sample, _ = searched
+    path = ControlTable("single-step", "nominal", [sample]).save(tmp_path / "t.json")
+    push = PushSpec(0.0, FORWARD_KGMS / 0.2, 0.2)
+    record = run_trial(TrialSpec("single-step", push, options={"table": str(path)})).record
+    assert record["recovered"] and record["steps_taken"] == 1
+
+
+def test_the_same_push_beyond_the_in_place_max_fails_in_place() -> None:
+    push = PushSpec(0.0, FORWARD_KGMS / 0.2, 0.2)
+    assert not run_trial(TrialSpec("hip", push)).record["recovered"]
+
+
+def test_mirrored_pushes_step_with_mirrored_feet(searched) -> None:
+    sample, _ = searched
+    right, left = _trial(sample.controls_rad, -10.0).record, _trial(sample.controls_rad, 10.0).record
+    assert right["recovered"] == left["recovered"]
+    assert {right["stepping_foot"], left["stepping_foot"]} == {"left", "right"}
+    a, b = np.array(right["touchdowns"][0]["position_m"]), np.array(left["touchdowns"][0]["position_m"])
+    assert a[0] == pytest.approx(b[0], abs=0.01) and a[1] == pytest.approx(-b[1], abs=0.01)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("strategy: single-step\nsampels: []\n", "unknown key 'sampels'"),
+    ("samples:\n  - {direction_deg: 0, impulses_kgms: [-5], theta_s_rad: [0, 1, 3], "
+     "theta_l_rad: [0, 1, 3]}\n", "must be > 0"),
+    ("samples:\n  - {direction_deg: 0, impulses_kgms: [5], theta_s_rad: [0, 1], theta_l_rad: [0, 1, 3]}\n",
+     "theta_s_rad"),
+])
+def test_bad_search_configs_name_the_problem(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(SearchConfigError, match=message):
+        load_config(path)
+
+
+def test_search_steps_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, monkeypatch,
+                                                                  capsys) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text("samples:\n  - {direction_deg: 0, impulses_kgms: [-5], theta_s_rad: [0, 1, 3], "
+                    "theta_l_rad: [0, 1, 3]}\n")
+    out = tmp_path / "table.json"
+    monkeypatch.setattr("sys.argv", ["pushlab", "search-steps", str(path), "--out", str(out)])
+    with pytest.raises(SystemExit) as e:
+        main()
+    assert e.value.code == 2 and not out.exists()
+    assert "impulses_kgms" in capsys.readouterr().err
