@@ -337,6 +337,145 @@ def bench(
             typer.echo(f"{key}: {value}")
 
 
+rl_app = typer.Typer(no_args_is_help=True, help="The learned baseline: PPO training and evaluation.")
+app.add_typer(rl_app, name="rl")
+
+
+def _parse_floats(name: str, text: str, minimum: float | None = None) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}")
+    for v in values:
+        _check_finite(name, v, minimum)
+    return values
+
+
+@rl_app.command("train")
+def rl_train(
+    config: Annotated[Path, typer.Option(help="Training config YAML (schema: pushlab/rl/config.py).")],
+    out: Annotated[Path, typer.Option(help="Output directory (must be empty or new).")] = Path("out/ppo"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """Train the PPO push-recovery policy: logs, checkpoints, best policy, learning curve."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from pushlab.rl.config import ConfigError, load_config
+
+    try:
+        cfg = load_config(config)
+    except ConfigError as e:
+        raise BadInput(str(e)) from None
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise BadInput(f"--out must be a new or empty directory, got {str(out)!r}")
+    from pushlab.rl.train import train
+
+    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:,}/{task.total:,}"),
+               TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, console=err, transient=True) as bar:
+        task = bar.add_task("PPO steps", total=cfg.total_timesteps)
+        summary = train(cfg, out, progress=lambda n: bar.update(task, completed=n))
+    if as_json:
+        _emit_json(summary)
+        return
+    for key, value in summary.items():
+        err.print(f"{key}: {value}")
+
+
+EVAL_IMPULSES = "10,15,20,25,30,35,40"
+
+
+@rl_app.command("eval")
+def rl_eval(
+    policy: Annotated[Path, typer.Option(help="An exported policy directory (e.g. policies/ppo).")],
+    directions: Annotated[str, typer.Option(help="Push directions [deg], comma-separated.")] = PAPER_DIRS,
+    impulses: Annotated[str, typer.Option(help="Impulses [kg m/s], comma-separated.")] = EVAL_IMPULSES,
+    settle: Annotated[float, typer.Option(help="Judging time after the push [s].")] = 5.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
+) -> None:
+    """Run an exported policy in the environment on every direction x impulse."""
+    from rich.progress import Progress
+
+    from pushlab.control.ppo import MLPPolicy
+    from pushlab.rl.train import evaluate
+
+    dirs = _parse_directions(directions)
+    imps = _parse_floats("--impulses", impulses, 0.0)
+    _check_finite("--settle", settle, 0.0, strictly=True)
+    try:
+        MLPPolicy.load(policy)
+    except (ValueError, KeyError) as e:
+        raise BadInput(str(e)) from None
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task("episodes", total=len(dirs) * len(imps))
+        result = evaluate(policy, dirs, imps, settle_s=settle, progress=lambda: bar.advance(task))
+    if as_json:
+        _emit_json(result)
+        return
+    table = Table("direction [deg]", "episodes", "success", "recovered [kg m/s]", "failed [kg m/s]",
+                  "mean return", title=f"policy {policy}")
+    for r in result["directions"]:
+        table.add_row(f"{r['direction_deg']:g}", str(r["episodes"]), f"{r['success_rate']:.0%}",
+                      " ".join(f"{i:g}" for i in r["recovered_kgms"]) or "-",
+                      " ".join(f"{i:g}" for i in r["failed_kgms"]) or "-", f"{r['mean_return']:.1f}")
+    Console().print(table)
+
+
+@app.command()
+def compare(
+    strategies: Annotated[str, typer.Option(help="Strategies, comma-separated.")] = "ppo,ankle,hip,stance",
+    directions: Annotated[str, typer.Option(help="Push directions [deg], comma-separated.")] = PAPER_DIRS,
+    pushes: Annotated[int, typer.Option(min=1, help="Size of the fixed push set per direction.")] = 10,
+    seed: Annotated[int, typer.Option(help="Seed of the push set.")] = 0,
+    low: Annotated[float, typer.Option(help="Smallest push-set impulse [kg m/s].")] = 5.0,
+    high: Annotated[float, typer.Option(help="Largest push-set impulse [kg m/s].")] = 45.0,
+    variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
+    workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the rows as JSON.")] = False,
+) -> None:
+    """Side by side per strategy and direction: max push (search) and success rate on a
+    fixed seeded push set."""
+    from rich.progress import Progress
+
+    from pushlab.control.registry import make_strategy
+    from pushlab.rl.compare import compare as run_compare
+    from pushlab.rl.compare import push_set
+    from pushlab.sim.trial import stance_pose
+
+    names = [s.strip() for s in strategies.split(",") if s.strip()]
+    if not names:
+        raise BadInput(f"--strategies must name at least one strategy, got {strategies!r}")
+    dirs = _parse_directions(directions)
+    _check_names(variant=variant)
+    _check_finite("--low", low, 0.0)
+    _check_finite("--high", high, low)
+    for name in names:
+        _check_names(name)
+        try:
+            make_strategy(name, stance_pose(variant))
+        except ValueError as e:
+            raise BadInput(f"strategy {name!r}: {e}") from None
+    imps = push_set(pushes, seed, low, high)
+    with Progress(console=err, transient=True) as bar:
+        task = bar.add_task("compare", total=len(names) * len(dirs) * (1 + len(imps)))
+        rows = run_compare(names, dirs, impulses_kgms=imps, variant=variant, workers=workers,
+                           progress=lambda: bar.advance(task))
+    if as_json:
+        _emit_json({"push_set_kgms": imps, "seed": seed, "rows": rows})
+        return
+    table = Table("strategy", "dir [deg]", "max ΔP [kg m/s]", "ΔP/M [m/s]", "robust ΔP", "success",
+                  "fails above by", title=f"compare on {variant}",
+                  caption=f"success: recovered share of {len(imps)} pushes "
+                          f"({', '.join(f'{i:g}' for i in imps)} kg m/s, seed {seed})")
+    for r in rows:
+        table.add_row(r["strategy"], f"{r['direction_deg']:g}", f"{r['max_impulse_kgms']:.2f}",
+                      f"{r['max_impulse_per_mass_mps']:.3f}", f"{r['robust_max_impulse_kgms']:.1f}",
+                      f"{r['success_rate']:.0%}", str(r["failure_reason_above"]))
+    Console().print(table)
+
+
 def main() -> None:
     """Console entry point: one-line errors, exit code 2 for bad input."""
     try:

@@ -10,6 +10,7 @@ from pushlab.control.ankle import AnkleStrategy, StanceController
 from pushlab.control.base import Strategy
 from pushlab.control.hip import HipStrategy
 from pushlab.control.passive import PassiveController
+from pushlab.control.ppo import PPOStrategy
 
 StrategyFactory = Callable[..., Strategy]
 """Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""
@@ -19,6 +20,7 @@ STRATEGIES: dict[str, StrategyFactory] = {
     "stance": StanceController,
     "ankle": AnkleStrategy,
     "hip": HipStrategy,
+    "ppo": PPOStrategy,
 }
 
 

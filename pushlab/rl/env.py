@@ -1,18 +1,27 @@
 """A gymnasium push-recovery environment on the same model and push protocol (DESIGN.md).
 
-Each episode starts from the settled quiescent stance; a chest push of random direction,
-impulse (uniform in ``impulse_range_kgms``, a curriculum can widen it) and start time acts
-for ``duration_s``; the episode ends ``settle_s`` after the push (truncated) or when the
-body has fallen (terminated: pelvis below 70 % of standing height or a non-foot geom on
-the floor, DESIGN "Recovered").
+Each episode starts from the settled quiescent stance; a chest push of random direction
+(uniform in ``direction_range_deg``), impulse (uniform in ``impulse_range_kgms``, which a
+curriculum may widen with :meth:`PushRecoveryEnv.set_impulse_range`) and start time acts
+for ``duration_s``. As in a trial the stance controller holds until the push ends (the
+reaction latency is the push duration): ``reset`` simulates up to that instant and returns
+the first observation there. The episode ends ``settle_s`` after the push (truncated) or
+when the body has fallen (terminated: pelvis below 70 % of standing height or a non-foot
+geom on the floor, DESIGN "Recovered"). ``reset(options={"push": PushSpec})`` or a
+``push_set`` (cycled through, one push per reset) fixes the pushes, for evaluation.
 
-Observations are proprioception and contacts only, never the push: joint angles and
-velocities, the pelvis up axis and angular velocity, the CoM velocity and height, the CoM
-relative to the midpoint of the feet, and the two foot contacts. Actions in [-1, 1] are
-offsets (times ``action_scale_rad``) to the stance PD targets, held for ``control_dt_s``
-(50 Hz); under them the stance controller's PD and gravity compensation run at the physics
-rate, so a zero action is exactly the ``stance`` strategy. The reward's terms are returned
-separately in ``info["reward_terms"]``.
+Observations and torques are :mod:`pushlab.control.offset_pd`'s, shared with the ``ppo``
+strategy: actions in [-1, 1] are offsets (times ``action_scale_rad``) to the stance PD
+targets, held for ``control_dt_s`` (50 Hz); under them the stance PD and gravity
+compensation run at the physics rate, so a zero action is exactly the ``stance`` strategy.
+The physics step is split as in the trial loop (push, ``mj_step1``, torques, ``mj_step2``)
+and an observation is read after ``mj_step1``, where the strategy reads it.
+
+Reward per control step, its terms in ``info["reward_terms"]`` (their sum is the reward):
+``alive`` +1 while standing, ``upright`` thorax up-z minus 1, ``com_speed`` minus the
+horizontal CoM speed [m/s], ``effort`` -0.01 |a|², ``fall`` -10 on the fall, and
+``settled`` +10 at the end of a recovered episode (CoM slower than 0.05 m/s, trunk
+within 20° of upright).
 """
 
 from __future__ import annotations
@@ -21,8 +30,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from pushlab.control.pd import pd_torques
-from pushlab.control.support import split_for_cop, support_torques
+from pushlab.control.offset_pd import OBS_DIM, observation, offset_torques
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
@@ -32,7 +40,9 @@ from pushlab.sim.state import SimState
 from pushlab.sim.trial import settled_state, stance_pose
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
-OBS_DIM = 30 + 30 + 3 + 3 + 3 + 1 + 2 + 2
+FALL_PENALTY = -10.0
+SETTLED_BONUS = 10.0
+EFFORT_WEIGHT = 0.01
 
 
 class PushRecoveryEnv(gym.Env):
@@ -42,33 +52,68 @@ class PushRecoveryEnv(gym.Env):
 
     def __init__(self, variant: str = "nominal",
                  impulse_range_kgms: tuple[float, float] = (0.0, 40.0),
+                 direction_range_deg: tuple[float, float] = (-180.0, 180.0),
                  push_start_range_s: tuple[float, float] = (0.2, 1.0), duration_s: float = 0.2,
                  settle_s: float = 5.0, control_dt_s: float = 0.02,
-                 action_scale_rad: float = 0.3) -> None:
+                 action_scale_rad: float = 0.3,
+                 push_set: list[tuple[float, float]] | None = None) -> None:
         self.model, _ = load(variant)
         self.ix = ModelIndex.of(self.model)
         self.variant = variant
         self.q_stance = stance_pose(variant)
-        self.impulse_range_kgms = impulse_range_kgms
-        self.push_start_range_s = push_start_range_s
+        self.impulse_range_kgms = tuple(impulse_range_kgms)
+        self.direction_range_deg = tuple(direction_range_deg)
+        self.push_start_range_s = tuple(push_start_range_s)
         self.duration_s = duration_s
         self.settle_s = settle_s
-        self.substeps = max(1, round(control_dt_s / self.model.opt.timestep))
+        self.dt = self.model.opt.timestep
+        self.substeps = max(1, round(control_dt_s / self.dt))
         self.action_scale_rad = action_scale_rad
+        self.push_set = list(push_set or [])
+        self._next_push = 0
         self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.q_stance),), np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.data = mujoco.MjData(self.model)
         self.state = SimState(self.model, self.data, self.ix)
         self.push = PushSpec(0.0, 0.0, duration_s)
         self.low_z = PELVIS_LOW_FRACTION * settled_state(variant)[1]
+        self.k = self.end_k = 0
+        self.fallen = False
 
-    def _observation(self) -> np.ndarray:
-        s, d, ix = self.state, self.data, self.ix
-        up = d.xmat[ix.pelvis_body].reshape(3, 3)[:, 2]
-        feet = (s.foot_position(0)[:2] + s.foot_position(1)[:2]) / 2
-        return np.concatenate([s.q - self.q_stance, s.qdot, up, d.qvel[3:6], s.com_vel,
-                               [s.com[2]], s.com[:2] - feet,
-                               np.array(s.feet_in_contact, dtype=float)]).astype(np.float32)
+    def set_impulse_range(self, low_kgms: float, high_kgms: float) -> None:
+        """Change the impulse range of the following episodes (a curriculum)."""
+        self.impulse_range_kgms = (float(low_kgms), float(high_kgms))
+
+    def _draw_push(self, options: dict | None) -> PushSpec:
+        if options and "push" in options:
+            return options["push"]
+        if self.push_set:
+            direction, impulse = self.push_set[self._next_push % len(self.push_set)]
+            self._next_push += 1
+            return PushSpec(float(direction), float(impulse) / self.duration_s, self.duration_s)
+        rng = self.np_random
+        impulse = float(rng.uniform(*self.impulse_range_kgms))
+        return PushSpec(float(rng.uniform(*self.direction_range_deg)), impulse / self.duration_s,
+                        self.duration_s, float(rng.uniform(*self.push_start_range_s)))
+
+    def _begin_step(self) -> None:
+        """The first half of a physics step: the push, ``mj_step1``, fresh state queries."""
+        apply_push(self.push, self.model, self.data, self.ix, self.k * self.dt, self.dt)
+        mujoco.mj_step1(self.model, self.data)
+        self.state.refresh()
+
+    def _end_step(self, action: np.ndarray) -> bool:
+        """The second half: torques for ``action``, ``mj_step2``, sensed contacts; True
+        once the body has fallen."""
+        m, d, s, ix = self.model, self.data, self.state, self.ix
+        d.ctrl[:] = offset_torques(s, self.q_stance, action, self.action_scale_rad)
+        mujoco.mj_step2(m, d)
+        geoms, _, force = Q.ground_contacts(d, ix)
+        s.sense_contacts(geoms, force)
+        self.k += 1
+        fell = bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (ix.geom_foot_side[geoms] < 0).any())
+        self.fallen = self.fallen or fell
+        return self.fallen
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -76,41 +121,36 @@ class PushRecoveryEnv(gym.Env):
         mujoco.mj_forward(self.model, self.data)
         self.state.refresh()
         self.state.foot_load_n = None
-        rng = self.np_random
-        impulse = float(rng.uniform(*self.impulse_range_kgms))
-        self.push = PushSpec(float(rng.uniform(-180.0, 180.0)), impulse / self.duration_s,
-                             self.duration_s, float(rng.uniform(*self.push_start_range_s)))
-        return self._observation(), {"push_start_s": self.push.start_s}
-
-    def _physics_step(self, targets: np.ndarray) -> bool:
-        """One physics step of the push, the PD on ``targets`` and gravity compensation;
-        True when the body has fallen."""
-        m, d, s, ix = self.model, self.data, self.state, self.ix
-        apply_push(self.push, m, d, ix, d.time, m.opt.timestep)
-        mujoco.mj_step1(m, d)
-        s.refresh()
-        tau = pd_torques(s.q, s.qdot, targets, ix.kp, ix.kd)
-        d.ctrl[:] = tau + support_torques(s, split_for_cop(s, s.com[:2]), np.zeros(2))
-        mujoco.mj_step2(m, d)
-        geoms, _, force = Q.ground_contacts(d, ix)
-        s.sense_contacts(geoms, force)
-        return bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (ix.geom_foot_side[geoms] < 0).any())
+        self.push = self._draw_push(options)
+        self.k, self.fallen = 0, False
+        self.end_k = round((self.push.end_s + self.settle_s) / self.dt)
+        zero = np.zeros(len(self.q_stance))
+        self._begin_step()
+        while self.k * self.dt + 0.5 * self.dt < self.push.end_s:
+            self._end_step(zero)
+            self._begin_step()
+        info = {"push_start_s": self.push.start_s, "push_direction_deg": self.push.direction_deg,
+                "push_impulse_kgms": self.push.impulse_kgms}
+        return observation(self.state, self.q_stance), info
 
     def step(self, action: np.ndarray):
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-        targets = self.q_stance + self.action_scale_rad * action
-        fallen = False
-        for _ in range(self.substeps):
-            fallen = self._physics_step(targets)
-            if fallen:
+        for i in range(self.substeps):
+            if i:
+                self._begin_step()
+            if self._end_step(action) or self.k >= self.end_k:
                 break
-        self.state.refresh()
+        self._begin_step()
+        fallen = self.fallen
         speed = float(np.linalg.norm(self.state.com_vel[:2]))
         up_z = float(self.data.xmat[self.ix.thorax_body][8])
-        terms = {"alive": 0.0 if fallen else 1.0, "upright": up_z - 1.0, "com_speed": -speed,
-                 "effort": -0.01 * float(action @ action), "fall": -10.0 if fallen else 0.0}
-        truncated = not fallen and self.data.time >= self.push.end_s + self.settle_s
+        truncated = not fallen and self.k >= self.end_k
         recovered = (truncated and speed < SETTLED_COM_SPEED_MPS
                      and up_z >= np.cos(np.radians(UPRIGHT_TILT_DEG)))
-        info = {"reward_terms": terms, "recovered": recovered, "time_s": float(self.data.time)}
-        return self._observation(), float(sum(terms.values())), fallen, truncated, info
+        terms = {"alive": 0.0 if fallen else 1.0, "upright": up_z - 1.0, "com_speed": -speed,
+                 "effort": -EFFORT_WEIGHT * float(action @ action),
+                 "fall": FALL_PENALTY if fallen else 0.0,
+                 "settled": SETTLED_BONUS if recovered else 0.0}
+        info = {"reward_terms": terms, "recovered": recovered, "is_success": recovered,
+                "time_s": float(self.k * self.dt)}
+        return observation(self.state, self.q_stance), float(sum(terms.values())), fallen, truncated, info
