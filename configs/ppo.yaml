@@ -2,7 +2,7 @@
 #   pushlab rl train --config configs/ppo.yaml --out out/ppo
 # Schema: pushlab/rl/config.py. Pushes in the right half-plane (the paper's five directions).
 seed: 0
-total_timesteps: 480000
+total_timesteps: 400000
 n_envs: 2
 vec_env: subproc
 torch_threads: 1
@@ -40,7 +40,7 @@ normalize:
   norm_reward: true
   clip_obs: 10.0
 eval:
-  freq_timesteps: 48000
+  freq_timesteps: 40000
   directions_deg: [0.0, -45.0, -90.0, -135.0, 180.0]
   impulses_kgms: [20.0, 30.0]
   settle_s: 5.0

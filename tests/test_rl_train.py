@@ -118,3 +118,19 @@ def test_strategy_in_the_trial_loop_follows_the_environment_bit_for_bit(
     for k in compared:
         assert np.array_equal(states[k], episode.qpos[k]), f"diverged at step {k}"
     assert result.record["recovered"] == (truncated and info["recovered"])
+
+
+def test_cli_rl_eval_reports_the_shipped_policy_per_direction() -> None:
+    out = _run("rl", "eval", "--policy", str(DEFAULT_POLICY_DIR), "--directions", "0",
+               "--impulses", "10", "--json")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    [row] = result["directions"]
+    assert row["episodes"] == 1 and row["success_rate"] == 1.0 and row["recovered_kgms"] == [10.0]
+
+
+def test_cli_compare_refuses_an_unregistered_strategy_in_one_line() -> None:
+    out = _run("compare", "--strategies", "ppo,mixed", "--directions", "0")
+    assert out.returncode == 2 and out.stdout == ""
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "mixed" in lines[0] and "Traceback" not in out.stderr

@@ -4,7 +4,7 @@ Schema (every key has a default, the shipped policy's value; sections and keys a
 dataclass fields below)::
 
     seed: 0                      # seeds the envs (env i: seed + i), PPO and torch
-    total_timesteps: 480000      # environment steps (control steps, all envs together)
+    total_timesteps: 400000      # environment steps (control steps, all envs together)
     n_envs: 2                    # parallel training environments
     vec_env: subproc             # subproc (one process per env) or dummy (in process)
     torch_threads: 1
@@ -127,7 +127,7 @@ class NormalizeConfig:
 
 @dataclass(frozen=True)
 class EvalConfig:
-    freq_timesteps: int = 48_000
+    freq_timesteps: int = 40_000
     directions_deg: list[float] = field(default_factory=lambda: [0.0, -45.0, -90.0, -135.0, 180.0])
     impulses_kgms: list[float] = field(default_factory=lambda: [20.0, 30.0])
     settle_s: float = 5.0
@@ -141,7 +141,7 @@ class EvalConfig:
 @dataclass(frozen=True)
 class TrainConfig:
     seed: int = 0
-    total_timesteps: int = 480_000
+    total_timesteps: int = 400_000
     n_envs: int = 2
     vec_env: str = "subproc"
     torch_threads: int = 1

@@ -171,6 +171,14 @@ def learning_curve(out: Path, path: Path | None = None) -> Path:
         ax_r.plot(data["timesteps"], data["results"].mean(axis=1), "o-", label="eval (fixed push set)")
         if "successes" in data and data["successes"].size:
             ax_s.plot(data["timesteps"], data["successes"].mean(axis=1), "o-", label="eval (fixed push set)")
+    log = out / "logs" / "progress.csv"
+    if log.is_file() and log.stat().st_size:
+        import pandas as pd
+
+        rows = pd.read_csv(log).dropna(subset=["curriculum/impulse_max_kgms"])
+        ax_c = ax_s.twinx()
+        ax_c.plot(rows["time/total_timesteps"], rows["curriculum/impulse_max_kgms"], "k--", lw=0.8)
+        ax_c.set_ylabel("curriculum max impulse [kg m/s] (dashed)")
     ax_r.set_ylabel("episode return")
     ax_s.set_ylabel("recovered fraction")
     ax_s.set_xlabel("environment steps")
