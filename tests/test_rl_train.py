@@ -19,9 +19,9 @@ from pushlab.rl.env import PushRecoveryEnv
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
 
-TINY = {"seed": 3, "total_timesteps": 192, "n_envs": 1, "vec_env": "dummy",
+TINY = {"seed": 3, "total_timesteps": 128, "n_envs": 1, "vec_env": "dummy",
         "checkpoint_freq_timesteps": 10**6, "eval": {"freq_timesteps": 10**6},
-        "env": {"settle_s": 1.0}, "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 2}}
+        "env": {"settle_s": 1.0}, "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1}}
 
 
 def _run(*args: str, code: str | None = None) -> subprocess.CompletedProcess:

@@ -1,5 +1,5 @@
 """Learning: the gymnasium push-recovery environment (registered as
-``pushlab/PushRecovery-v0``)."""
+``pushlab/PushRecovery-v0``), PPO training and export, and the side-by-side comparison."""
 
 import gymnasium as gym
 
