@@ -11,6 +11,7 @@ from pushlab.control.base import Strategy
 from pushlab.control.hip import HipStrategy
 from pushlab.control.mixed import MixedStrategy
 from pushlab.control.passive import PassiveController
+from pushlab.control.ppo import PPOStrategy
 from pushlab.control.single_step import double_step, single_step
 
 StrategyFactory = Callable[..., Strategy]
@@ -25,6 +26,7 @@ STRATEGIES: dict[str, StrategyFactory] = {
     "double-step": double_step,
     "mixed": MixedStrategy,
     "mixed-oracle": lambda q_stance, **options: MixedStrategy(q_stance, mode="oracle", **options),
+    "ppo": PPOStrategy,
 }
 
 
