@@ -19,14 +19,10 @@ from typing import Any
 
 from pushlab.campaign.config import CampaignError
 from pushlab.campaign.logs import log_now, write_logs
-from pushlab.search.maxpush import MP_START_METHOD
+from pushlab.search.maxpush import MP_START_METHOD, pin_blas_threads
 from pushlab.sim.trial import TrialSpec, error_record, run_trial
 
 ENGINES = ("local", "ray")
-BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-"""One BLAS thread per worker: a trial's linear algebra is on 3x3 to 36x36 matrices, and
-multi-threaded BLAS in every worker oversubscribes the cores (2 workers vs 1 on this
-2-core machine: 1.15x with the default threads, 1.28-1.44x with one)."""
 
 
 def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none") -> dict:
@@ -83,8 +79,7 @@ class LocalPool(ProcessPoolExecutor):
     """A pool of ``workers`` processes started clean (``search.maxpush.MP_START_METHOD``)."""
 
     def __init__(self, workers: int) -> None:
-        for var in BLAS_THREAD_VARS:  # inherited by the forkserver and its workers
-            os.environ.setdefault(var, "1")
+        pin_blas_threads()
         super().__init__(workers, mp_context=mp.get_context(MP_START_METHOD))
         self.capacity = workers
 
