@@ -156,14 +156,21 @@ def model(
     out.print(masses)
 
 
-def _parse_directions(text: str) -> list[float]:
+def _parse_floats(name: str, text: str, minimum: float | None = None) -> list[float]:
+    """Comma-separated finite numbers (each >= ``minimum``); bad input naming ``name``."""
     try:
         values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise BadInput(f"--directions must be comma-separated numbers, got {text!r}") from None
-    if not values or not all(math.isfinite(v) for v in values):
-        raise BadInput(f"--directions must be comma-separated finite numbers, got {text!r}")
+        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}")
+    for v in values:
+        _check_finite(name, v, minimum)
     return values
+
+
+def _parse_directions(text: str) -> list[float]:
+    return _parse_floats("--directions", text)
 
 
 def _check_names(strategy: str | None = None, variant: str | None = None) -> None:
@@ -354,18 +361,6 @@ def bench(
 
 rl_app = typer.Typer(no_args_is_help=True, help="The learned baseline: PPO training and evaluation.")
 app.add_typer(rl_app, name="rl")
-
-
-def _parse_floats(name: str, text: str, minimum: float | None = None) -> list[float]:
-    try:
-        values = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}") from None
-    if not values:
-        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}")
-    for v in values:
-        _check_finite(name, v, minimum)
-    return values
 
 
 @rl_app.command("train")

@@ -73,7 +73,6 @@ class MixedStrategy:
         else:
             self.picked = self.domains.pick(state.com_vel[:2], "velocity", self.margin)
         self.current = self.candidates[self.picked]
-        self.required_steps = getattr(self.current, "required_steps", None)
         self.current.activate(state)
 
     def torques(self, state: SimState) -> np.ndarray:

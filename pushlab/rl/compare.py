@@ -4,14 +4,13 @@ seeded push set, every evaluation an ordinary trial (:func:`pushlab.sim.trial.ru
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-from pushlab.search.maxpush import MP_START_METHOD, maxpush_direction
+from pushlab.campaign.executor import make_executor
+from pushlab.search.maxpush import maxpush_direction
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
 
@@ -41,20 +40,13 @@ def compare(strategies: list[str], directions_deg: list[float], *, impulses_kgms
                                 for s in strategies for d in directions_deg}
     jobs.update({(s, d, i): (_recovers, (s, d, i, variant, duration_s), {})
                  for s in strategies for d in directions_deg for i in impulses_kgms})
-    results: dict[tuple, object] = {}
-    n_workers = min(workers or os.cpu_count() or 1, len(jobs))
-    if n_workers <= 1:
+    with make_executor("local", min(workers or os.cpu_count() or 1, len(jobs))) as pool:
+        futures = {}
         for key, (fn, args, kwargs) in jobs.items():
-            results[key] = fn(*args, **kwargs)
-            if progress is not None:
-                progress()
-    else:
-        with ProcessPoolExecutor(n_workers, mp_context=mp.get_context(MP_START_METHOD)) as pool:
-            futures = {pool.submit(fn, *args, **kwargs): key for key, (fn, args, kwargs) in jobs.items()}
-            for future in as_completed(futures):
-                results[futures[future]] = future.result()
-                if progress is not None:
-                    progress()
+            futures[key] = pool.submit(fn, *args, **kwargs)
+            if progress is not None:  # at once when it ran inline (one worker)
+                futures[key].add_done_callback(lambda _: progress())
+        results = {key: future.result() for key, future in futures.items()}
     rows = []
     for s in strategies:
         for d in directions_deg:

@@ -114,6 +114,9 @@ def build_domains(strategies: tuple[str, ...] = ORDER,
     points: dict[str, list[DomainPoint]] = {}
     results: list[dict] = []
     floors: list[float] | None = None
+    velocity: dict[tuple[float, float], tuple[float, float]] = {}
+    """CoM velocity at push end by (direction, impulse): strategy-independent, so a search's
+    own measurement or a lower strategy's point is reused instead of simulated again."""
     for name in strategies:
         found = maxpush(name, list(directions_deg), variant=variant, workers=workers,
                         duration_s=duration_s, progress=progress, floors_kgms=floors)
@@ -122,8 +125,13 @@ def build_domains(strategies: tuple[str, ...] = ORDER,
         results += found
         points[name] = []
         for r, impulse in zip(found, floors, strict=True):
-            angle = math.radians(r["direction_deg"])
+            d = float(r["direction_deg"])
+            if r["com_vel_at_push_end_mps"] is not None:
+                velocity.setdefault((d, r["max_impulse_kgms"]), tuple(r["com_vel_at_push_end_mps"]))
+            angle = math.radians(d)
             force = (impulse / duration_s * math.cos(angle), impulse / duration_s * math.sin(angle))
-            vel = push_end_velocity_mps(r["direction_deg"], impulse, variant, duration_s)
-            points[name].append(DomainPoint(float(r["direction_deg"]), impulse, force, vel))
+            if (d, impulse) not in velocity:
+                velocity[(d, impulse)] = push_end_velocity_mps(d, impulse, variant, duration_s)
+            vel = velocity[(d, impulse)]
+            points[name].append(DomainPoint(d, impulse, force, vel))
     return Domains(variant, duration_s, points), results

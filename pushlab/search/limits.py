@@ -38,7 +38,8 @@ import mujoco
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from pushlab.model.builder import load
+from pushlab.model.builder import load, segment_geometry
+from pushlab.model.params import variant_params
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.trial import settled_state
@@ -152,9 +153,6 @@ def capture_extent_m(edge_m: float, step_length_m: float, omega_radps: float,
 def step_length_m(variant: str = "nominal") -> float:
     """The model's longest step [m]: both legs straight, hips at STEP_HIP_HEIGHT_FRACTION
     of the standing hip height (module docstring)."""
-    from pushlab.model.builder import segment_geometry
-    from pushlab.model.params import variant_params
-
     lengths = segment_geometry(variant_params(variant)).length_m
     leg = lengths["thigh"] + lengths["shank"]
     hip = STEP_HIP_HEIGHT_FRACTION * leg

@@ -119,7 +119,7 @@ def run_grid(executor: Executor, strategy: str, variant: str, direction_deg: flo
     errors = [r["error"] for r in records if r.get("error")]
     if errors:
         raise RuntimeError(f"a search trial raised: {errors[0]}")
-    success = np.array([bool(r["recovered"]) and r["steps_taken"] is not None for r in records])
+    success = np.array([bool(r["recovered"]) for r in records])
     vel = records[0]["com_vel_at_push_end_mps"]
     return CellResult(direction_deg, impulse_kgms, theta_s, theta_l,
                       success.reshape(len(theta_s), len(theta_l)), (float(vel[0]), float(vel[1])))
