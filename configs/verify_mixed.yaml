@@ -1,14 +1,15 @@
-# Verification map (paper Fig. 4) of the mixed controller: a grid of push force components
-# over the right half-plane, drawn as recovered + / not recovered x with the nested domain
-# outlines of policies/domains.json. 100 N apart here (the paper: 50 N) to stay near
-# 10 minutes on 2 cores: `pushlab campaign configs/verify_mixed.yaml --out out/verify`.
+# Verification map (paper Fig. 4) of the mixed controller: push force components 50 N
+# apart (the paper's spacing) over the bounding box of its domains in the right half-plane
+# (policies/domains.json reaches -93..206 N along x and -122 N along y), one ring of
+# points beyond, drawn as recovered + / not recovered x with the nested domain outlines:
+# `pushlab campaign configs/verify_mixed.yaml --out out/verify` (45 trials).
 name: verify-mixed
 strategies: [mixed]
 variants: [nominal]
 pushes:
   - force_grid:
-      fx_n: {start: -300, stop: 300, step: 100}
-      fy_n: {start: -300, stop: 0, step: 100}
+      fx_n: {start: -150, stop: 250, step: 50}
+      fy_n: {start: -200, stop: 0, step: 50}
 duration_s: 0.2
 settle_s: 5.0
 seeds: [0]

@@ -1,5 +1,5 @@
 """The commands that reproduce the paper's tables and figures: ``search-steps``,
-``plot-controls`` (IV-A, V, Fig. 2), ``domains`` (Fig. 3), ``table1`` (VI) and
+``refine`` (V, Fig. 4), ``plot-controls`` (IV-A, V, Fig. 2), ``domains`` (Fig. 3), ``table1`` (VI) and
 ``robustness`` (VI)."""
 
 from __future__ import annotations
@@ -84,6 +84,41 @@ def search_steps(
                          f"{sample.controls_rad[0]:+.3f}", f"{sample.controls_rad[1]:+.3f}",
                          f"{100 * sample.success_fraction:.0f} %", str(sample.region_cells))
     Console().print(view)
+
+
+@app.command()
+def refine(
+    config: Annotated[Path, typer.Argument(help="Refinement YAML (e.g. configs/refine_single.yaml).")],
+    out: Annotated[Path, typer.Option(help="Folder for the rounds' tables, maps and report.")],
+    workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
+) -> None:
+    """Verify a step-control table over its domain and add samples at the failure
+    regions' centroids until the domain recovers or the round limit (paper V, Fig. 4)."""
+    from pushlab.campaign.executor import make_executor
+    from pushlab.search.refine import load_refine_config
+    from pushlab.search.refine import refine as run_refine
+
+    cfg = _read_config(config, load_refine_config)
+    for key in ("table", "domains"):
+        if not Path(getattr(cfg, key)).exists():
+            raise BadInput(f"{config}: {key} {getattr(cfg, key)!r} does not exist")
+    columns = (TextColumn("{task.description}"), MofNCompleteColumn(), TextColumn("trials"),
+               TextColumn("{task.fields[status]}"))
+    with make_executor("local", workers) as pool, Progress(*columns, console=err) as bar:
+        task = bar.add_task(f"refine {cfg.strategy}", total=None, status="round 0")
+
+        def on_round(r) -> None:
+            bar.update(task, status=f"round {r.round}: {len(r.points_n) - r.failures}/"
+                                    f"{len(r.points_n)} recovered, {len(r.centroids_n)} regions")
+
+        rounds = run_refine(cfg, out, pool, on_trial=lambda _: bar.advance(task), on_round=on_round)
+    view = Table("round", "domain points", "recovered", "failure regions", "samples found",
+                 title=f"refinement of {cfg.table}")
+    for r in rounds:
+        view.add_row(str(r.round), str(len(r.points_n)), str(len(r.points_n) - r.failures),
+                     str(len(r.centroids_n)), str(sum(a["found"] for a in r.added)))
+    Console().print(view)
+    err.print(f"wrote {out / 'report.md'}, {out / 'table.json'} and the round maps")
 
 
 @app.command("plot-controls")

@@ -25,7 +25,11 @@ def rows_digest(trial_ids: list[str]) -> str:
     return hashlib.sha256("\n".join(trial_ids).encode()).hexdigest()
 
 
-def _success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str) -> Path:
+def success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str,
+                domains: Path | None = None) -> Path:
+    """Recovered + / not recovered x over the push grid (force plane when ``grid``, with
+    the nested domain outlines of ``domains``, default the shipped ones) or over
+    direction and impulse; the PNG's metadata carries the trial ids' digest."""
     if grid:
         rad = rows["direction_deg"].map(math.radians)
         x, y = rows["force_n"] * rad.map(math.cos), rows["force_n"] * rad.map(math.sin)
@@ -43,7 +47,7 @@ def _success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str) -> Path
     if error.any():
         ax.scatter(x[error], y[error], marker="o", c="grey", s=30, label="error")
     if grid:
-        _domain_outlines(ax, str(rows["model_variant"].iloc[0]))
+        _domain_outlines(ax, str(rows["model_variant"].iloc[0]), domains)
         ax.set_aspect("equal")
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     ax.grid(alpha=0.3)
@@ -55,23 +59,24 @@ def _success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str) -> Path
     return path
 
 
-def _domain_outlines(ax, variant: str) -> None:
-    """Paper Fig. 4: the nested domain hulls H(S_i) of the shipped ``policies/domains.json``
-    (made by ``pushlab domains``), when they are of this model variant."""
+def _domain_outlines(ax, variant: str, path: Path | None = None) -> None:
+    """Paper Fig. 4: the nested domain hulls H(S_i) of ``path`` (default the shipped
+    ``policies/domains.json``, made by ``pushlab domains``), when of this model variant."""
     from pushlab.control.mixed import DEFAULT_DOMAINS
     from pushlab.search.domains import Domains
     from pushlab.search.domains_plot import COLOURS
 
-    if not DEFAULT_DOMAINS.exists():
+    path = DEFAULT_DOMAINS if path is None else Path(path)
+    if not path.exists():
         return
-    domains = Domains.load(DEFAULT_DOMAINS)
+    domains = Domains.load(path)
     if domains.variant != variant:
         return
     for name in domains.points:
         hull = domains.hull(name, "force")
         closed = np.vstack([hull, hull[:1]])
         ax.plot(closed[:, 0], closed[:, 1], color=COLOURS.get(name, "grey"), lw=1.2,
-                label=f"H({name}), policies/domains.json")
+                label=f"H({name}), {path.name}")
 
 
 def write_plots(plot_dir: Path, df: pd.DataFrame, config: CampaignConfig) -> list[Path]:
@@ -83,5 +88,5 @@ def write_plots(plot_dir: Path, df: pd.DataFrame, config: CampaignConfig) -> lis
                                                       sort=False):
         kind = "force_grid" if grid else "impulse"
         title = f"{config.name}: {strategy} on {variant}"
-        paths.append(_success_map(plot_dir / f"{variant}_{strategy}_{kind}.png", rows, grid, title))
+        paths.append(success_map(plot_dir / f"{variant}_{strategy}_{kind}.png", rows, grid, title))
     return paths

@@ -1,0 +1,247 @@
+"""Verification maps and iterative refinement of a step-control table (paper V, Fig. 4).
+
+A round verifies the strategy with its current table on a grid of push force components
+inside its domain Ω(S) = H(S) − H(S_prev) (the right half-plane; the left is mirrored),
+groups the failures into 8-connected regions of the grid, and searches new step controls
+(:func:`pushlab.search.steps.search_push`) for the push at each region's centroid, in a
+window of (θs, θl) around what the current surface c(v) gives there. Found samples join
+the table (the spline is refitted on load) and the next round verifies again, until no
+failure is left in the domain or the round limit is reached. Every round's table, grid
+and outcome are written as soon as they exist, so a killed run keeps what it found.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+from scipy import ndimage
+from scipy.spatial import Delaunay
+
+from pushlab.campaign.executor import run_in_order
+from pushlab.campaign.plots import success_map
+from pushlab.search.controls import ControlSample, ControlTable
+from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
+from pushlab.search.steps import SearchConfigError, search_push
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec
+
+_KEYS = {"strategy", "variant", "table", "domains", "duration_s", "fx_n", "fy_n",
+         "window_rad", "window_cells", "search_refine_rounds", "rounds"}
+
+
+@dataclass(frozen=True)
+class RefineConfig:
+    """What to verify and how to refine (``configs/refine_single.yaml`` documents it)."""
+
+    strategy: str
+    table: str
+    domains: str
+    variant: str = "nominal"
+    duration_s: float = 0.2
+    fx_n: tuple[float, ...] = ()
+    fy_n: tuple[float, ...] = ()
+    window_rad: tuple[float, float] = (0.3, 0.3)
+    """Half-width of the (θs, θl) search window around the current c(v)."""
+    window_cells: tuple[int, int] = (5, 5)
+    search_refine_rounds: int = 1
+    rounds: int = 2
+
+
+@dataclass
+class RoundResult:
+    """One verification round: the grid points of the domain, their outcomes, the failure
+    regions' centroids [N] and the samples found there."""
+
+    round: int
+    table: str
+    points_n: list[tuple[float, float]]
+    recovered: list[bool]
+    centroids_n: list[tuple[float, float]] = field(default_factory=list)
+    added: list[dict] = field(default_factory=list)
+
+    @property
+    def failures(self) -> int:
+        return self.recovered.count(False)
+
+
+def _range(raw: object, key: str) -> tuple[float, ...]:
+    """``{start, stop, step}`` [N] → the values from start to stop inclusive."""
+    if not (isinstance(raw, dict) and set(raw) == {"start", "stop", "step"} and float(raw["step"]) > 0):
+        raise SearchConfigError(f"{key}: expected {{start, stop, step > 0}}, got {raw!r}")
+    start, stop, step = (float(raw[k]) for k in ("start", "stop", "step"))
+    return tuple(float(x) for x in np.arange(start, stop + step / 2, step))
+
+
+def load_refine_config(path: str | Path) -> RefineConfig:
+    """Read and validate a refinement YAML; errors name the key and the value."""
+    raw = yaml.safe_load(Path(path).read_text())
+    if not isinstance(raw, dict):
+        raise SearchConfigError(f"{path}: expected a mapping at the top")
+    unknown = set(raw) - _KEYS
+    if unknown:
+        raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_KEYS))})")
+    for key in ("strategy", "table", "domains", "fx_n", "fy_n"):
+        if key not in raw:
+            raise SearchConfigError(f"{key}: required")
+    if raw["strategy"] not in ORDER[1:]:
+        raise SearchConfigError(f"strategy: {raw['strategy']!r} is not a stepping strategy of the "
+                                f"mixed controller ({', '.join(ORDER[1:])})")
+    rounds = int(raw.get("rounds", 2))
+    if rounds < 1:
+        raise SearchConfigError(f"rounds: must be >= 1, got {rounds}")
+    window = tuple(float(x) for x in raw.get("window_rad", (0.3, 0.3)))
+    cells = tuple(int(x) for x in raw.get("window_cells", (5, 5)))
+    if len(window) != 2 or min(window) <= 0:
+        raise SearchConfigError(f"window_rad: expected two half-widths > 0, got {raw.get('window_rad')!r}")
+    if len(cells) != 2 or min(cells) < 2:
+        raise SearchConfigError(f"window_cells: expected two counts >= 2, got {raw.get('window_cells')!r}")
+    return RefineConfig(str(raw["strategy"]), str(raw["table"]), str(raw["domains"]),
+                        str(raw.get("variant", "nominal")), float(raw.get("duration_s", 0.2)),
+                        _range(raw["fx_n"], "fx_n"), _range(raw["fy_n"], "fy_n"),
+                        window, cells, int(raw.get("search_refine_rounds", 1)), rounds)  # type: ignore[arg-type]
+
+
+def domain_mask(domains: Domains, strategy: str, points_n: np.ndarray) -> np.ndarray:
+    """Which force points (N, 2) lie in Ω(strategy) = H(strategy) − H(previous in ORDER)."""
+    inside = Delaunay(domains.hull(strategy, "force")).find_simplex(points_n) >= 0
+    lower = [n for n in ORDER[:ORDER.index(strategy)] if n in domains.points]
+    if lower:
+        inside &= Delaunay(domains.hull(lower[-1], "force")).find_simplex(points_n) < 0
+    return inside
+
+
+def failure_centroids(fx_n: tuple[float, ...], fy_n: tuple[float, ...], in_domain: np.ndarray,
+                      recovered: np.ndarray) -> list[tuple[float, float]]:
+    """Centroids [N] of the 8-connected regions of failed grid points in the domain,
+    largest region first. ``in_domain`` and ``recovered`` are (len(fx), len(fy)) masks."""
+    failed = in_domain & ~recovered
+    labels, n = ndimage.label(failed, structure=np.ones((3, 3)))
+    gx, gy = np.meshgrid(np.asarray(fx_n), np.asarray(fy_n), indexing="ij")
+    regions = [(int((labels == k).sum()), float(gx[labels == k].mean()), float(gy[labels == k].mean()))
+               for k in range(1, n + 1)]
+    return [(x, y) for _, x, y in sorted(regions, key=lambda r: -r[0])]
+
+
+def force_push(force_xy_n: tuple[float, float], duration_s: float) -> tuple[float, float]:
+    """(direction [deg], impulse [kg m/s]) of a push force."""
+    fx, fy = force_xy_n
+    return math.degrees(math.atan2(fy, fx)), math.hypot(fx, fy) * duration_s
+
+
+def _push(force_xy_n: tuple[float, float], duration_s: float) -> PushSpec:
+    direction, impulse = force_push(force_xy_n, duration_s)
+    return PushSpec(direction, impulse / duration_s, duration_s)
+
+
+def _window(centre: float, half: float, count: int) -> tuple[float, ...]:
+    return tuple(float(round(x, 6)) for x in np.linspace(centre - half, centre + half, count))
+
+
+def refine(config: RefineConfig, out_dir: Path, executor: Executor,
+           on_trial: Callable[[dict], None] | None = None,
+           on_round: Callable[[RoundResult], None] | None = None) -> list[RoundResult]:
+    """Verify, refine at the failure centroids and verify again (module docstring).
+
+    Writes ``table_round_K.json`` (the table verified in round K), ``round_K.png`` (its
+    verification map, Fig. 4) and ``rounds.json`` after every round, ``table.json`` and
+    ``report.md`` at the end; returns the rounds, the last verified with the final table.
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    domains = Domains.load(config.domains)
+    table = ControlTable.load(config.table)
+    gx, gy = np.meshgrid(config.fx_n, config.fy_n, indexing="ij")
+    grid = np.column_stack([gx.ravel(), gy.ravel()])
+    in_domain = domain_mask(domains, config.strategy, grid) & (grid[:, 1] <= 0.0)
+    points = grid[in_domain]
+    rounds: list[RoundResult] = []
+    for k in range(config.rounds + 1):
+        path = table.save(out_dir / f"table_round_{k}.json")
+        specs = [TrialSpec(config.strategy, _push(tuple(p), config.duration_s), variant=config.variant,
+                           options={"table": str(path)}) for p in points]
+        records = run_in_order(executor, specs, on_trial)
+        if records:
+            success_map(out_dir / f"round_{k}.png", pd.DataFrame(records), True,
+                        f"{config.strategy} verification, round {k}", Path(config.domains))
+        ok = np.zeros(len(grid), dtype=bool)
+        ok[np.flatnonzero(in_domain)] = [bool(r["recovered"]) for r in records]
+        result = RoundResult(k, str(path), [tuple(map(float, p)) for p in points],
+                             [bool(x) for x in ok[in_domain]])
+        rounds.append(result)
+        _save_rounds(out_dir, rounds)
+        if result.failures and k < config.rounds:
+            shape = (len(config.fx_n), len(config.fy_n))
+            result.centroids_n = failure_centroids(config.fx_n, config.fy_n, in_domain.reshape(shape),
+                                                   ok.reshape(shape))
+            table = _add_samples(table, result, config, executor, on_trial)
+            _save_rounds(out_dir, rounds)
+        if on_round is not None:
+            on_round(result)
+        if not result.failures or k == config.rounds or not any(a["found"] for a in result.added):
+            break
+    table.save(out_dir / "table.json")
+    (out_dir / "report.md").write_text(report(config, rounds))
+    return rounds
+
+
+def report(config: RefineConfig, rounds: list[RoundResult]) -> str:
+    """Markdown: per round the domain points verified, recovered and the samples added;
+    then what remains (the last round's failures)."""
+    lines = [f"# Refinement of {config.table} ({config.strategy}, {config.variant})", "",
+             f"Verification grid: fx {config.fx_n[0]:g}..{config.fx_n[-1]:g} N, fy {config.fy_n[0]:g}.."
+             f"{config.fy_n[-1]:g} N, points inside Ω({config.strategy}) of {config.domains}.", "",
+             "| round | points | recovered | failure regions | samples searched | found | map |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rounds:
+        found = sum(a["found"] for a in r.added)
+        lines.append(f"| {r.round} | {len(r.points_n)} | {len(r.points_n) - r.failures} | "
+                     f"{len(r.centroids_n)} | {len(r.added)} | {found} | round_{r.round}.png |")
+    last = rounds[-1]
+    remaining = [p for p, ok in zip(last.points_n, last.recovered, strict=True) if not ok]
+    lines += ["", "## What remains", ""]
+    if not last.points_n:
+        lines.append("No grid point lies inside the domain.")
+    elif not remaining:
+        lines.append(f"Every grid point of the domain recovers with table_round_{last.round}.json.")
+    else:
+        why = ("no new sample recovered its centroid push" if last.added and not any(
+            a["found"] for a in last.added) else f"round limit {config.rounds}")
+        lines.append(f"{len(remaining)} of {len(last.points_n)} domain points still fail with "
+                     f"table_round_{last.round}.json ({why}):")
+        lines += [f"- ({fx:+.0f}, {fy:+.0f}) N" for fx, fy in remaining]
+    return "\n".join(lines) + "\n"
+
+
+def _add_samples(table: ControlTable, result: RoundResult, config: RefineConfig, executor: Executor,
+                 on_trial: Callable[[dict], None] | None) -> ControlTable:
+    """Search controls for each failure centroid's push around the current c(v); the table
+    with the samples found (recorded in ``result.added``)."""
+    samples: list[ControlSample] = list(table.samples)
+    for centroid in result.centroids_n:
+        direction, impulse = force_push(centroid, config.duration_s)
+        velocity = push_end_velocity_mps(direction, impulse, config.variant, config.duration_s)
+        theta_s, theta_l = table.lookup(np.array(velocity))
+        sample, _ = search_push(executor, config.strategy, config.variant, direction, impulse,
+                                _window(theta_s, config.window_rad[0], config.window_cells[0]),
+                                _window(theta_l, config.window_rad[1], config.window_cells[1]),
+                                config.search_refine_rounds, on_trial)
+        result.added.append({"force_n": list(centroid), "direction_deg": direction,
+                             "impulse_kgms": impulse, "found": sample is not None,
+                             "controls_rad": None if sample is None else list(sample.controls_rad)})
+        if sample is not None:
+            samples.append(sample)
+    history = [*table.search.get("refinements", []),
+               {"round": result.round, "config": asdict(config), "added": result.added}]
+    return replace(table, samples=samples, search=table.search | {"refinements": history})
+
+
+def _save_rounds(out_dir: Path, rounds: list[RoundResult]) -> None:
+    body = [asdict(r) | {"failures": r.failures} for r in rounds]
+    (out_dir / "rounds.json").write_text(json.dumps(body, indent=2) + "\n")

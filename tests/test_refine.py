@@ -1,0 +1,120 @@
+"""Verification maps and iterative refinement (paper V, Fig. 4): the domain a map covers,
+the failure regions' centroids, and a refinement round that repairs a failing push."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pushlab.campaign.executor import make_executor
+from pushlab.cli import main
+from pushlab.search.controls import ControlSample, ControlTable
+from pushlab.search.domains import DomainPoint, Domains
+from pushlab.search.refine import (
+    domain_mask,
+    failure_centroids,
+    force_push,
+    load_refine_config,
+    refine,
+)
+from pushlab.search.steps import SearchConfigError
+
+
+def _ring(impulse_kgms: float) -> list[DomainPoint]:
+    """A strategy reaching ``impulse_kgms`` in the five paper directions (0.2 s pushes)."""
+    out = []
+    for d in (0.0, -45.0, -90.0, -135.0, 180.0):
+        f, a = impulse_kgms / 0.2, math.radians(d)
+        out.append(DomainPoint(d, impulse_kgms, (f * math.cos(a), f * math.sin(a)), (0.0, 0.0)))
+    return out
+
+
+DOMAINS = Domains("nominal", 0.2, {"hip": _ring(20.0), "single-step": _ring(40.0)})
+"""H(hip): 100 N all round; H(single-step): 200 N; Ω(single-step) is the ring between."""
+
+
+def test_the_domain_is_the_hull_less_the_lower_strategy_hull() -> None:
+    points = np.array([[50.0, 0.0], [150.0, 0.0], [0.0, -150.0], [250.0, 0.0], [-150.0, 0.0]])
+    assert domain_mask(DOMAINS, "single-step", points).tolist() == [False, True, True, False, True]
+    assert domain_mask(DOMAINS, "hip", points).tolist() == [True, False, False, False, False]
+
+
+def test_failure_centroids_are_the_mean_of_each_connected_failure_region() -> None:
+    fx, fy = (0.0, 50.0, 100.0, 150.0), (-100.0, -50.0, 0.0)
+    in_domain = np.ones((4, 3), dtype=bool)
+    in_domain[0, :] = False  # a failure outside the domain does not count
+    recovered = np.ones((4, 3), dtype=bool)
+    recovered[0, 2] = False
+    recovered[2, 0] = recovered[3, 1] = False  # diagonal neighbours: one 8-connected region
+    recovered[1, 2] = False  # a second region
+    assert failure_centroids(fx, fy, in_domain, recovered) == [(125.0, -75.0), (50.0, 0.0)]
+    assert failure_centroids(fx, fy, in_domain, np.ones((4, 3), dtype=bool)) == []
+
+
+def test_force_push_is_direction_and_impulse() -> None:
+    direction, impulse = force_push((100.0, -100.0), 0.2)
+    assert direction == pytest.approx(-45.0) and impulse == pytest.approx(0.2 * math.hypot(100, 100))
+    assert force_push((-50.0, 0.0), 0.2) == pytest.approx((180.0, 10.0))
+
+
+@pytest.mark.parametrize(("text", "key"), [
+    ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\ncolour: red\n", "colour"),
+    ("strategy: hip\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\n", "strategy"),
+    ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: -50}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\n", "fx_n"),
+    ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\nrounds: 0\n", "rounds"),
+])
+def test_bad_refine_configs_name_the_key(tmp_path: Path, text: str, key: str) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(SearchConfigError, match=key):
+        load_refine_config(path)
+
+
+def test_refine_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, monkeypatch, capsys) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+                    "fy_n: {start: 0, stop: 1, step: 1}\nrounds: -1\n")
+    out = tmp_path / "out"
+    monkeypatch.setattr("sys.argv", ["pushlab", "refine", str(path), "--out", str(out)])
+    with pytest.raises(SystemExit) as e:
+        main()
+    assert e.value.code == 2 and not out.exists()
+    assert "rounds" in capsys.readouterr().err
+
+
+def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: Path) -> None:
+    """The table's only sample (for a 40 kg m/s push) steps too far inward for a forward
+    30 kg m/s push (150 N, inside Ω(single-step)): it fails; the search around it finds
+    controls that recover it, and the refitted table, whose spline passes through the new
+    sample, recovers it in the next verification."""
+    bad = ControlSample(0.0, 40.0, (0.570151, 0.0), (0.3, -0.2), 0.1, 1)
+    ControlTable("single-step", "nominal", [bad]).save(tmp_path / "table.json")
+    DOMAINS.save(tmp_path / "domains.json")
+    config = tmp_path / "refine.yaml"
+    config.write_text(f"strategy: single-step\ntable: {tmp_path / 'table.json'}\n"
+                      f"domains: {tmp_path / 'domains.json'}\n"
+                      "fx_n: {start: 150, stop: 150, step: 50}\nfy_n: {start: 0, stop: 0, step: 50}\n"
+                      "window_rad: [0.1, 0.45]\nwindow_cells: [3, 3]\nsearch_refine_rounds: 0\n"
+                      "rounds: 2\n")
+    out = tmp_path / "out"
+    with make_executor("local", 2) as pool:
+        rounds = refine(load_refine_config(config), out, pool)
+    assert [r.recovered for r in rounds] == [[False], [True]]
+    assert rounds[0].centroids_n == [(150.0, 0.0)]
+    assert rounds[0].added[0]["found"]
+    final = ControlTable.load(out / "table.json")
+    assert len(final.samples) == 2
+    new = final.samples[1]
+    assert final.lookup(np.array(new.com_vel_mps)) == pytest.approx(new.controls_rad)
+    saved = json.loads((out / "rounds.json").read_text())
+    assert [r["failures"] for r in saved] == [1, 0]
+    assert {p.name for p in out.glob("round_*.png")} == {"round_0.png", "round_1.png"}
+    assert "Every grid point of the domain recovers" in (out / "report.md").read_text()
