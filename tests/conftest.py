@@ -33,3 +33,17 @@ def settled(model: mujoco.MjModel) -> mujoco.MjData:
     mujoco.mj_setState(model, data, settled_state("nominal")[0], STATE)
     mujoco.mj_forward(model, data)
     return data
+
+
+@pytest.fixture()
+def run_cli(monkeypatch, capsys):
+    """Run ``pushlab ARGS...`` in-process; returns (exit code, stderr)."""
+    from pushlab.cli import main
+
+    def run(*args: str) -> tuple[int, str]:
+        monkeypatch.setattr("sys.argv", ["pushlab", *args])
+        with pytest.raises(SystemExit) as e:
+            main()
+        return int(e.value.code or 0), capsys.readouterr().err
+
+    return run

@@ -75,12 +75,8 @@ def test_domains_round_trip_and_plot(tmp_path: Path) -> None:
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_table1_config_errors_name_the_key(tmp_path: Path, monkeypatch, capsys) -> None:
-    from pushlab.cli import main
-
+def test_table1_config_errors_name_the_key(tmp_path: Path, run_cli) -> None:
     path = tmp_path / "t1.yaml"
     path.write_text("strategy: mixed\ndirections: {forward: 0}\n")
-    monkeypatch.setattr("sys.argv", ["pushlab", "table1", "--config", str(path)])
-    with pytest.raises(SystemExit) as e:
-        main()
-    assert e.value.code == 2 and "unknown key 'directions'" in capsys.readouterr().err
+    code, stderr = run_cli("table1", "--config", str(path))
+    assert code == 2 and "unknown key 'directions'" in stderr

@@ -11,7 +11,6 @@ import numpy as np
 import pytest
 
 from pushlab.campaign.executor import make_executor
-from pushlab.cli import main
 from pushlab.search.controls import ControlSample, ControlTable
 from pushlab.search.domains import DomainPoint, Domains
 from pushlab.search.refine import (
@@ -78,16 +77,13 @@ def test_bad_refine_configs_name_the_key(tmp_path: Path, text: str, key: str) ->
         load_refine_config(path)
 
 
-def test_refine_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, monkeypatch, capsys) -> None:
+def test_refine_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, run_cli) -> None:
     path = tmp_path / "bad.yaml"
     path.write_text("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
                     "fy_n: {start: 0, stop: 1, step: 1}\nrounds: -1\n")
     out = tmp_path / "out"
-    monkeypatch.setattr("sys.argv", ["pushlab", "refine", str(path), "--out", str(out)])
-    with pytest.raises(SystemExit) as e:
-        main()
-    assert e.value.code == 2 and not out.exists()
-    assert "rounds" in capsys.readouterr().err
+    code, stderr = run_cli("refine", str(path), "--out", str(out))
+    assert code == 2 and not out.exists() and "rounds" in stderr
 
 
 def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: Path) -> None:

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from pushlab.campaign.executor import InlineExecutor
-from pushlab.cli import main
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
@@ -83,14 +82,10 @@ def test_bad_search_configs_name_the_problem(tmp_path: Path, text: str, message:
         load_config(path)
 
 
-def test_search_steps_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, monkeypatch,
-                                                                  capsys) -> None:
+def test_search_steps_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, run_cli) -> None:
     path = tmp_path / "bad.yaml"
     path.write_text("samples:\n  - {direction_deg: 0, impulses_kgms: [-5], theta_s_rad: [0, 1, 3], "
                     "theta_l_rad: [0, 1, 3]}\n")
     out = tmp_path / "table.json"
-    monkeypatch.setattr("sys.argv", ["pushlab", "search-steps", str(path), "--out", str(out)])
-    with pytest.raises(SystemExit) as e:
-        main()
-    assert e.value.code == 2 and not out.exists()
-    assert "impulses_kgms" in capsys.readouterr().err
+    code, stderr = run_cli("search-steps", str(path), "--out", str(out))
+    assert code == 2 and not out.exists() and "impulses_kgms" in stderr

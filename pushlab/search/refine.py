@@ -21,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 from scipy import ndimage
 from scipy.spatial import Delaunay
 
@@ -29,7 +28,7 @@ from pushlab.campaign.executor import run_in_order
 from pushlab.campaign.plots import success_map
 from pushlab.search.controls import ControlSample, ControlTable
 from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
-from pushlab.search.steps import SearchConfigError, search_push
+from pushlab.search.steps import SearchConfigError, read_mapping, search_push
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec
 
@@ -82,12 +81,7 @@ def _range(raw: object, key: str) -> tuple[float, ...]:
 
 def load_refine_config(path: str | Path) -> RefineConfig:
     """Read and validate a refinement YAML; errors name the key and the value."""
-    raw = yaml.safe_load(Path(path).read_text())
-    if not isinstance(raw, dict):
-        raise SearchConfigError(f"{path}: expected a mapping at the top")
-    unknown = set(raw) - _KEYS
-    if unknown:
-        raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_KEYS))})")
+    raw = read_mapping(path, _KEYS)
     for key in ("strategy", "table", "domains", "fx_n", "fy_n"):
         if key not in raw:
             raise SearchConfigError(f"{key}: required")

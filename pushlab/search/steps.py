@@ -62,14 +62,20 @@ def _axis(raw: object, key: str) -> tuple[float, ...]:
     return tuple(float(x) for x in np.linspace(float(raw[0]), float(raw[1]), int(raw[2])))
 
 
-def load_config(path: str | Path) -> StepSearchConfig:
-    """Read and validate a search-steps YAML; errors name the key and the value."""
+def read_mapping(path: str | Path, known: set[str]) -> dict:
+    """A YAML file's top-level mapping; raises naming the first key not in ``known``."""
     raw = yaml.safe_load(Path(path).read_text())
     if not isinstance(raw, dict):
         raise SearchConfigError(f"{path}: expected a mapping at the top")
-    unknown = set(raw) - _TOP_KEYS
+    unknown = set(raw) - known
     if unknown:
-        raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_TOP_KEYS))})")
+        raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(known))})")
+    return raw
+
+
+def load_config(path: str | Path) -> StepSearchConfig:
+    """Read and validate a search-steps YAML; errors name the key and the value."""
+    raw = read_mapping(path, _TOP_KEYS)
     samples = []
     for k, item in enumerate(raw.get("samples") or []):
         bad = set(item) - _SAMPLE_KEYS
