@@ -234,17 +234,30 @@ def _spin(n: int) -> int:
     return sum(range(n))
 
 
-def _machine_scaling(n: int = 30_000_000) -> float:
+def _step_model(n: int) -> float:
+    """Raw MuJoCo stepping of the nominal humanoid (no controller), the trials' own load."""
+    import mujoco
+
+    from pushlab.model.builder import load
+
+    model = load("nominal")[0]
+    data = mujoco.MjData(model)
+    for _ in range(n):
+        mujoco.mj_step(model, data)
+    return float(data.time)
+
+
+def _machine_scaling(job=_spin, n: int = 30_000_000) -> float:
     """How much faster two processes do two CPU-bound jobs than one process (2.0 = two free
     cores): the ceiling of any 2-worker speed-up measured now."""
     import multiprocessing as mp
 
     t0 = time.perf_counter()
-    _spin(n), _spin(n)
+    job(n), job(n)
     one = time.perf_counter() - t0
     with mp.get_context("fork").Pool(2) as pool:
         t0 = time.perf_counter()
-        pool.map(_spin, [n, n])
+        pool.map(job, [n, n])
         two = time.perf_counter() - t0
     return one / two
 
@@ -264,5 +277,6 @@ def test_two_workers_are_faster_than_one(tmp_path: Path) -> None:
     pd.testing.assert_frame_equal(_rows(tmp_path / "w1"), _rows(tmp_path / "w2"))
     ratio = elapsed[1] / elapsed[2]
     print(f"\n1 worker {elapsed[1]:.1f} s, 2 workers {elapsed[2]:.1f} s, ratio {ratio:.2f}; "
-          f"machine 2-process scaling now {_machine_scaling():.2f}")
+          f"machine 2-process scaling now: pure Python {_machine_scaling():.2f}, "
+          f"raw MuJoCo stepping {_machine_scaling(_step_model, 20_000):.2f}")
     assert ratio >= float(os.environ.get("PUSHLAB_MIN_SPEEDUP", "1.7"))
