@@ -66,6 +66,30 @@ def test_trial_id_is_a_hash_of_the_spec(small) -> None:
     assert other.trial_id != small.spec.trial_id
 
 
+def test_trial_id_follows_the_contents_of_the_files_a_strategy_reads(tmp_path) -> None:
+    """A journal must not reuse a trial whose control table or policy has changed."""
+    import shutil
+
+    from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE
+    from pushlab.search.controls import ControlSample, ControlTable
+
+    path = tmp_path / "table.json"
+
+    def table_id(controls: tuple[float, float]) -> str:
+        sample = ControlSample(0.0, 30.0, (0.4, 0.0), controls, 0.2, 3)
+        ControlTable("single-step", "nominal", [sample]).save(path)
+        return TrialSpec("single-step", _push(0, 150), options={"table": str(path)}).trial_id
+
+    first = table_id((0.35, 0.3))
+    assert table_id((0.35, 0.3)) == first
+    assert table_id((0.4, 0.3)) != first
+    policy = shutil.copytree(DEFAULT_POLICY_DIR, tmp_path / "ppo")
+    spec = TrialSpec("ppo", _push(0, 150), options={"policy": str(policy)})
+    before = spec.trial_id
+    (policy / META_FILE).write_text((policy / META_FILE).read_text() + "\n")
+    assert spec.trial_id != before
+
+
 @pytest.mark.parametrize("direction_deg", [45, 90, 135])
 def test_mirrored_pushes_give_mirrored_com_paths(direction_deg: float) -> None:
     a = run_trial(TrialSpec("stance", _push(direction_deg, 8)))

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 from pushlab.control.ankle import AnkleStrategy, StanceController
 from pushlab.control.base import Strategy
 from pushlab.control.hip import HipStrategy
-from pushlab.control.mixed import MixedStrategy
+from pushlab.control.mixed import DEFAULT_DOMAINS, MixedStrategy
 from pushlab.control.passive import PassiveController
-from pushlab.control.ppo import PPOStrategy
-from pushlab.control.single_step import double_step, single_step
+from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE, WEIGHTS_FILE, PPOStrategy
+from pushlab.control.single_step import POLICY_DIR, double_step, single_step
 
 StrategyFactory = Callable[..., Strategy]
 """Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""
@@ -41,3 +43,36 @@ def strategy_factory(name: str) -> StrategyFactory:
 def make_strategy(name: str, q_stance: np.ndarray, **options: object) -> Strategy:
     """A fresh strategy by name; raises ``KeyError`` naming the unknown strategy."""
     return strategy_factory(name)(q_stance, **options)
+
+
+def _table(name: str) -> Callable[[dict], list[Path]]:
+    def files(options: dict) -> list[Path]:
+        if "table" in options:
+            return [Path(str(options["table"]))]
+        return [] if "controls" in options else [POLICY_DIR / f"{name}.json"]
+    return files
+
+
+def _mixed(options: dict) -> list[Path]:
+    return [Path(str(options.get("domains", DEFAULT_DOMAINS)))] + [
+        POLICY_DIR / f"{name}.json" for name in ("single-step", "double-step")]
+
+
+def _ppo(options: dict) -> list[Path]:
+    directory = Path(str(options.get("policy", DEFAULT_POLICY_DIR)))
+    return [directory / META_FILE, directory / WEIGHTS_FILE]
+
+
+ARTIFACTS: dict[str, Callable[[dict], list[Path]]] = {
+    "single-step": _table("single-step"), "double-step": _table("double-step"),
+    "mixed": _mixed, "mixed-oracle": _mixed, "ppo": _ppo}
+"""The files a strategy reads (control tables, domains, policy weights) given its options."""
+
+
+def artifact_digest(name: str, options: dict) -> str:
+    """SHA-256 over the contents of the files strategy ``name`` reads with ``options`` (a
+    missing file counts as such), so a trial id changes when a table or policy does."""
+    digest = hashlib.sha256()
+    for path in ARTIFACTS.get(name, lambda _: [])(options):
+        digest.update(hashlib.sha256(path.read_bytes()).digest() if path.is_file() else b"missing")
+    return digest.hexdigest()

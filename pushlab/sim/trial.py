@@ -20,7 +20,7 @@ import numpy as np
 
 import pushlab
 from pushlab.control.ankle import AnkleStrategy
-from pushlab.control.registry import make_strategy
+from pushlab.control.registry import artifact_digest, make_strategy
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
 from pushlab.sim.episode import Episode, ModelInfo, Recorder
@@ -52,7 +52,8 @@ class TrialSpec:
     init_noise_rad: float = 0.0
     """Std of a seeded perturbation of the stance joint angles (0: exactly quiescent)."""
     options: dict = field(default_factory=dict)
-    """Strategy options (e.g. a control table path); part of the trial id."""
+    """Strategy options (e.g. a control table path); part of the trial id, as are the
+    contents of the files they name."""
 
     @property
     def reaction_s(self) -> float:
@@ -68,8 +69,10 @@ class TrialSpec:
 
     @property
     def trial_id(self) -> str:
-        """A hash of the spec and the pushlab version."""
-        blob = json.dumps([self.to_dict(), pushlab.__version__], sort_keys=True)
+        """A hash of the spec, the pushlab version and the contents of the files the
+        strategy reads (:func:`pushlab.control.registry.artifact_digest`)."""
+        blob = json.dumps([self.to_dict(), pushlab.__version__,
+                           artifact_digest(self.strategy, self.options)], sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
