@@ -20,6 +20,7 @@ import numpy as np
 
 import pushlab
 from pushlab.control.ankle import AnkleStrategy
+from pushlab.control.base import Strategy
 from pushlab.control.registry import artifact_digest, make_strategy
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
@@ -132,8 +133,8 @@ def _perturb(spec: TrialSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: Mo
 
 
 
-def simulate(spec: TrialSpec) -> tuple[Episode, float]:
-    """Run one trial and return its Episode and the standing pelvis height [m]."""
+def simulate(spec: TrialSpec) -> tuple[Episode, Strategy]:
+    """Run one trial; its Episode and the strategy that ran it."""
     model, _ = load(spec.variant)
     data = mujoco.MjData(model)
     init_vec, pelvis_z0 = settled_state(spec.variant)
@@ -182,7 +183,7 @@ def simulate(spec: TrialSpec) -> tuple[Episode, float]:
     rec.event(spec.push.end_s, "push_end", {})
     rec.events.sort(key=lambda e: e[0])
     info = ModelInfo.of(model, ix, pelvis_z0)
-    return rec.finish(info, unstable, init_vec, spec.to_dict()), pelvis_z0
+    return rec.finish(info, unstable, init_vec, spec.to_dict()), strategy
 
 
 def _fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
@@ -255,8 +256,7 @@ def _record(spec: TrialSpec, mass_kg: float | None, **measured: object) -> dict:
 
 def run_trial(spec: TrialSpec) -> TrialResult:
     """Simulate, classify and summarise one trial."""
-    episode, _ = simulate(spec)
-    strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
+    episode, strategy = simulate(spec)
     outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
     return TrialResult(spec, episode, outcome, trial_record(spec, episode, outcome))
 
