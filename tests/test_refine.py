@@ -54,6 +54,19 @@ def test_failure_centroids_are_the_mean_of_each_connected_failure_region() -> No
     assert failure_centroids(fx, fy, in_domain, np.ones((4, 3), dtype=bool)) == []
 
 
+def test_a_push_the_table_already_has_is_not_searched_again(tmp_path: Path) -> None:
+    from pushlab.campaign.executor import InlineExecutor
+    from pushlab.search.refine import RefineConfig, RoundResult, _add_samples
+
+    sample = ControlSample(0.0, 30.0, (0.42, 0.0), (0.3, 0.25), 0.2, 3)
+    table = ControlTable("single-step", "nominal", [sample])
+    result = RoundResult(1, "t.json", [(150.0, 0.0)], [False], centroids_n=[(150.0, 0.0)])
+    config = RefineConfig("single-step", "t.json", "d.json")
+    refined = _add_samples(table, result, config, InlineExecutor(), None)
+    assert refined.samples == table.samples
+    assert result.added[0]["found"] is False and "already" in result.added[0]["skipped"]
+
+
 def test_force_push_is_direction_and_impulse() -> None:
     direction, impulse = force_push((100.0, -100.0), 0.2)
     assert direction == pytest.approx(-45.0) and impulse == pytest.approx(0.2 * math.hypot(100, 100))

@@ -216,19 +216,25 @@ def report(config: RefineConfig, rounds: list[RoundResult]) -> str:
 def _add_samples(table: ControlTable, result: RoundResult, config: RefineConfig, executor: Executor,
                  on_trial: Callable[[dict], None] | None) -> ControlTable:
     """Search controls for each failure centroid's push around the current c(v); the table
-    with the samples found (recorded in ``result.added``)."""
+    with the samples found (recorded in ``result.added``). A push the table already has a
+    sample for is skipped: the spline cannot take two samples at one velocity."""
     samples: list[ControlSample] = list(table.samples)
     for centroid in result.centroids_n:
         direction, impulse = force_push(centroid, config.duration_s)
+        entry = {"force_n": list(centroid), "direction_deg": direction, "impulse_kgms": impulse}
+        if any(abs(s.direction_deg - direction) < 1e-6 and abs(s.impulse_kgms - impulse) < 1e-6
+               for s in samples):
+            result.added.append(entry | {"found": False, "controls_rad": None,
+                                         "skipped": "the table already has a sample for this push"})
+            continue
         velocity = push_end_velocity_mps(direction, impulse, config.variant, config.duration_s)
         theta_s, theta_l = table.lookup(np.array(velocity))
         sample, _ = search_push(executor, config.strategy, config.variant, direction, impulse,
                                 _window(theta_s, config.window_rad[0], config.window_cells[0]),
                                 _window(theta_l, config.window_rad[1], config.window_cells[1]),
                                 config.search_refine_rounds, on_trial)
-        result.added.append({"force_n": list(centroid), "direction_deg": direction,
-                             "impulse_kgms": impulse, "found": sample is not None,
-                             "controls_rad": None if sample is None else list(sample.controls_rad)})
+        result.added.append(entry | {"found": sample is not None,
+                                     "controls_rad": None if sample is None else list(sample.controls_rad)})
         if sample is not None:
             samples.append(sample)
     history = [*table.search.get("refinements", []),
