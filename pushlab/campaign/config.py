@@ -168,7 +168,8 @@ def _choice(key: str, value: Any, known: tuple[str, ...]) -> str:
     return value
 
 
-def _axis(key: str, value: Any) -> Axis:
+def parse_axis(key: str, value: Any) -> Axis:
+    """A ``{start, stop, step}`` mapping as an Axis; errors name ``key`` and the value."""
     raw = _mapping(key, value, ["start", "stop", "step"], ["start", "stop", "step"])
     axis = Axis(_number(f"{key}.start", raw["start"]), _number(f"{key}.stop", raw["stop"]),
                 _number(f"{key}.step", raw["step"], 0.0, strictly=True))
@@ -181,8 +182,8 @@ def _entry(key: str, value: Any) -> PushEntry:
     if isinstance(value, dict) and "force_grid" in value:
         _mapping(key, value, ["force_grid"], [])
         raw = _mapping(f"{key}.force_grid", value["force_grid"], ["fx_n", "fy_n"], ["fx_n", "fy_n"])
-        grid = ForceGrid(_axis(f"{key}.force_grid.fx_n", raw["fx_n"]),
-                         _axis(f"{key}.force_grid.fy_n", raw["fy_n"]))
+        grid = ForceGrid(parse_axis(f"{key}.force_grid.fx_n", raw["fx_n"]),
+                         parse_axis(f"{key}.force_grid.fy_n", raw["fy_n"]))
         n = len(grid.fx_n.values()) * len(grid.fy_n.values())
         if n > _GRID_MAX_POINTS:
             raise _fail(f"{key}.force_grid", f"{n} points is more than {_GRID_MAX_POINTS}")

@@ -9,12 +9,11 @@ trial that two entries share appears once, at its first place.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
 from pushlab.campaign.config import CampaignConfig, CrossPushes, ForceGrid, MaxPush
-from pushlab.sim.push import PushSpec
+from pushlab.sim.push import PushSpec, polar_force
 from pushlab.sim.trial import TrialSpec
 
 
@@ -69,7 +68,7 @@ def _pushes(entry: CrossPushes | ForceGrid, duration_s: float) -> Iterator[tuple
         return
     for fx in entry.fx_n.values():
         for fy in entry.fy_n.values():
-            yield round(math.degrees(math.atan2(fy, fx)), 9), math.hypot(fx, fy)
+            yield polar_force(fx, fy)
 
 
 def make_plan(config: CampaignConfig) -> Plan:

@@ -13,7 +13,6 @@ and outcome are written as soon as they exist, so a killed run keeps what it fou
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field, replace
@@ -24,12 +23,13 @@ import pandas as pd
 from scipy import ndimage
 from scipy.spatial import Delaunay
 
+from pushlab.campaign.config import CampaignError, parse_axis
 from pushlab.campaign.executor import run_in_order
 from pushlab.campaign.plots import success_map
 from pushlab.search.controls import ControlSample, ControlTable
 from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
 from pushlab.search.steps import SearchConfigError, read_mapping, search_push
-from pushlab.sim.push import PushSpec
+from pushlab.sim.push import PushSpec, polar_force
 from pushlab.sim.trial import TrialSpec
 
 _KEYS = {"strategy", "variant", "table", "domains", "duration_s", "fx_n", "fy_n",
@@ -72,11 +72,12 @@ class RoundResult:
 
 
 def _range(raw: object, key: str) -> tuple[float, ...]:
-    """``{start, stop, step}`` [N] → the values from start to stop inclusive."""
-    if not (isinstance(raw, dict) and set(raw) == {"start", "stop", "step"} and float(raw["step"]) > 0):
-        raise SearchConfigError(f"{key}: expected {{start, stop, step > 0}}, got {raw!r}")
-    start, stop, step = (float(raw[k]) for k in ("start", "stop", "step"))
-    return tuple(float(x) for x in np.arange(start, stop + step / 2, step))
+    """``{start, stop, step}`` [N] → the values from start to stop inclusive (the campaign
+    config's force-grid axis)."""
+    try:
+        return tuple(parse_axis(key, raw).values())
+    except CampaignError as e:
+        raise SearchConfigError(str(e)) from None
 
 
 def load_refine_config(path: str | Path) -> RefineConfig:
@@ -126,13 +127,8 @@ def failure_centroids(fx_n: tuple[float, ...], fy_n: tuple[float, ...], in_domai
 
 def force_push(force_xy_n: tuple[float, float], duration_s: float) -> tuple[float, float]:
     """(direction [deg], impulse [kg m/s]) of a push force."""
-    fx, fy = force_xy_n
-    return math.degrees(math.atan2(fy, fx)), math.hypot(fx, fy) * duration_s
-
-
-def _push(force_xy_n: tuple[float, float], duration_s: float) -> PushSpec:
-    direction, impulse = force_push(force_xy_n, duration_s)
-    return PushSpec(direction, impulse / duration_s, duration_s)
+    direction, force = polar_force(*force_xy_n)
+    return direction, force * duration_s
 
 
 def _window(centre: float, half: float, count: int) -> tuple[float, ...]:
@@ -158,19 +154,19 @@ def refine(config: RefineConfig, out_dir: Path, executor: Executor,
     rounds: list[RoundResult] = []
     for k in range(config.rounds + 1):
         path = table.save(out_dir / f"table_round_{k}.json")
-        specs = [TrialSpec(config.strategy, _push(tuple(p), config.duration_s), variant=config.variant,
-                           options={"table": str(path)}) for p in points]
+        specs = [TrialSpec(config.strategy, PushSpec(*polar_force(*p), config.duration_s),
+                           variant=config.variant, options={"table": str(path)}) for p in points]
         records = run_in_order(executor, specs, on_trial)
         if records:
             success_map(out_dir / f"round_{k}.png", pd.DataFrame(records), True,
                         f"{config.strategy} verification, round {k}", Path(config.domains))
-        ok = np.zeros(len(grid), dtype=bool)
-        ok[np.flatnonzero(in_domain)] = [bool(r["recovered"]) for r in records]
         result = RoundResult(k, str(path), [tuple(map(float, p)) for p in points],
-                             [bool(x) for x in ok[in_domain]])
+                             [bool(r["recovered"]) for r in records])
         rounds.append(result)
         _save_rounds(out_dir, rounds)
         if result.failures and k < config.rounds:
+            ok = np.zeros(len(grid), dtype=bool)
+            ok[in_domain] = result.recovered
             shape = (len(config.fx_n), len(config.fy_n))
             result.centroids_n = failure_centroids(config.fx_n, config.fy_n, in_domain.reshape(shape),
                                                    ok.reshape(shape))

@@ -60,6 +60,12 @@ class PushSpec:
                         self.kind)
 
 
+def polar_force(fx_n: float, fy_n: float) -> tuple[float, float]:
+    """(direction [deg] CCW from +x, magnitude [N]) of a horizontal force's components;
+    the direction rounded to 1e-9 deg, so a force grid's pushes keep stable trial ids."""
+    return round(math.degrees(math.atan2(fy_n, fx_n)), 9), math.hypot(fx_n, fy_n)
+
+
 def apply_push(push: PushSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex,
                step_start_s: float, dt_s: float) -> np.ndarray:
     """Set this step's push on ``data`` and return the chest force [N] (zeros when off).
