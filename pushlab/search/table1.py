@@ -12,10 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from pushlab.search.limits import lipm_bound
 from pushlab.search.maxpush import maxpush
+from pushlab.search.steps import read_mapping
 
 PAPER_ROWS: tuple[tuple[str, str, dict[str, float]], ...] = (
     ("[11]", "omnidirectional in-place only", {"forward": 20, "sideways": 30, "backward": 16.25}),
@@ -42,10 +41,7 @@ class Table1Config:
 
 def load_table1_config(path: str | Path) -> Table1Config:
     """Read ``configs/table1.yaml``; errors name the bad key or value."""
-    raw = yaml.safe_load(Path(path).read_text()) or {}
-    unknown = set(raw) - _KEYS
-    if unknown:
-        raise ValueError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_KEYS))})")
+    raw = read_mapping(path, _KEYS)
     dirs = {str(k): float(v) for k, v in (raw.get("directions_deg") or {}).items()}
     if not dirs:
         raise ValueError("directions_deg: at least one named direction is needed")
