@@ -66,7 +66,7 @@ def read_mapping(path: str | Path, known: set[str]) -> dict:
     """A YAML file's top-level mapping; raises naming the first key not in ``known``."""
     raw = yaml.safe_load(Path(path).read_text())
     if not isinstance(raw, dict):
-        raise SearchConfigError(f"{path}: expected a mapping at the top")
+        raise SearchConfigError(f"expected a mapping at the top, got {type(raw).__name__}")
     unknown = set(raw) - known
     if unknown:
         raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(known))})")
