@@ -151,8 +151,6 @@ def domains(
     as_json: Annotated[bool, typer.Option("--json", help="Print the max-push results as JSON.")] = False,
 ) -> None:
     """Each strategy's max push per direction, the nested hulls and domains (paper V, Fig. 3)."""
-    from rich.progress import Progress
-
     from pushlab.search.domains import ORDER, build_domains
     from pushlab.search.domains_plot import plot_domains
 
@@ -191,8 +189,6 @@ def table1(
     as_json: Annotated[bool, typer.Option("--json", help="Print the rows as JSON.")] = False,
 ) -> None:
     """The paper's Table I beside this model's max pushes forward, sideways and backward."""
-    from rich.progress import Progress
-
     from pushlab.search.table1 import BOUND_STEPS, PAPER_ROWS, load_table1_config, run_table1, step_label
 
     cfg = _read_config(config, load_table1_config)
@@ -232,6 +228,7 @@ def robustness(
 ) -> None:
     """Which sample pushes of a control table still recover on changed models (paper VI)."""
     from pushlab.campaign.executor import make_executor
+    from pushlab.search.controls import ControlTable
     from pushlab.search.robustness import robustness as run_robustness
 
     names = [v.strip() for v in variants.split(",") if v.strip()]
@@ -239,10 +236,6 @@ def robustness(
         _check_names(variant=name)
     if not table.exists():
         raise BadInput(f"--table: {str(table)!r} does not exist")
-    from rich.progress import Progress
-
-    from pushlab.search.controls import ControlTable
-
     total = len(ControlTable.load(table).samples) * len(names)
     with make_executor("local", workers) as pool, Progress(console=err, transient=True) as bar:
         task = bar.add_task("robustness", total=total)
