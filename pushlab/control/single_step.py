@@ -23,7 +23,8 @@ Departures (each documented at its constant or method): the PCG has a "reach" st
 that keeps the knee bent while the thigh swings forward; during swing the stance hip's
 yaw torque is capped near what a foot on its toes can hold and the rest goes to the
 waist (:func:`pushlab.control.torso.support_hip_torques`); Phase 2 holds the pelvis in
-the world through both hips by load share, servoes both soles level and puts the
+the world through both hips by load share (IV-B's joint-space PD let the trunk pitch over
+the front foot and carry the CoM past it), servoes both soles level and puts the
 damping CoP anywhere in the two soles' convex hull behind the toe joints
 (:func:`pushlab.control.support.hull_split`); Phase 3 keeps that and moves the CoM to
 the planner's pelvis position with a CoM spring instead of blending joint angles.
@@ -31,7 +32,9 @@ the planner's pelvis position with a CoM spring instead of blending joint angles
 Measured (README "Stepping"): with the shipped table one step recovers beyond the in-place
 maximum in all five directions, but the recovering cells of a (θs, θl) grid are few and
 small; sideways (a crossover step of the unloaded leg) no cell recovers, and the double
-step's second swing slides the stance foot, so no double-step table ships.
+step's second swing slides the stance foot, so no double-step table ships. Tried and
+removed: an anticipatory load shift before the lift (0.05-0.1 s halved the sideways CoM
+speed at touchdown but cost step time and recovered fewer cells on forward grids).
 """
 
 from __future__ import annotations
@@ -82,10 +85,6 @@ SWING_TORQUE_NM = 120.0
 swing torque to the pelvis (:func:`pushlab.control.torso.stance_hip_torques`); a full
 strength kick (250 N*m on a PCG pose change) saturates it and the reaction shoves the
 stance foot along the floor."""
-HOLD_PELVIS_AFTER_TOUCHDOWN = True
-"""Phase 2 holds the pelvis in the world through both hips by load share (departure from
-IV-B, whose Phase 2 is joint-space PD plus CoM damping: without it the trunk pitches over
-the front foot and carries the CoM past it)."""
 DAMP_MIN_SHARE = 0.0
 """Phase 2 may unload either foot (the in-place strategies keep 0.15 on each): the
 damping CoP must reach the front foot's far edge, and a forced share on the trailing
@@ -101,10 +100,6 @@ yaw then, so it untwists."""
 TRAILING_WIDTH_M = 0.3
 """Double step: the trailing foot lands this far beside the stepping foot (about the
 quiescent stance width, 0.38 m, less the inward drift of the pelvis)."""
-LOAD_SHIFT_S = 0.0
-"""Anticipatory load shift before the lift (:meth:`SteppingStrategy._shift_torques`); 0
-disables it. 0.05-0.1 s halves the sideways CoM speed at touchdown but costs step time
-and, measured on forward 40-45 kg m/s grids, recovered fewer cells."""
 LEVEL_FEET_PHASES = ("damp", "upright")
 """Phases in which both ankles servo their soles level in the world."""
 UPRIGHT_OMEGA_RADPS = 2.0
@@ -149,7 +144,6 @@ class SteppingStrategy(StanceController):
         self.com_from = np.zeros(2)
         self.com_to = np.zeros(2)
         self.steps_done = 0
-        self._shift_until = 0.0
         self.airborne = False
         self.yaw = 0.0
         self.pelvis_pitch = 0.0
@@ -168,11 +162,7 @@ class SteppingStrategy(StanceController):
         self.swing = stepping_leg(v, state.foot_position(0)[:2], state.foot_position(1)[:2])
         self.controls = self._lookup(v)
         self.yaw = pelvis_yaw(state)
-        if LOAD_SHIFT_S > 0.0:
-            self._shift_until = state.time_s + LOAD_SHIFT_S
-            self._phase = f"shift-{self.swing}"
-        else:
-            self._start_swing(state)
+        self._start_swing(state)
         self._events.append(("step_plan", {"swing": self.swing, "com_vel_mps": v.tolist(),
                                            "controls_rad": list(self.controls)}))
 
@@ -199,8 +189,6 @@ class SteppingStrategy(StanceController):
 
     def _advance(self, state: SimState) -> None:
         speed = float(np.linalg.norm(state.com_vel[:2]))
-        if self._phase.startswith("shift") and state.time_s + 1e-9 >= self._shift_until:
-            self._start_swing(state)
         if self.runner is not None and not self.runner.finished:
             if self.runner.update(state.time_s, self._swing_down(state), speed):
                 self._events.append(("pcg", {"state": self.runner.current or "end"}))
@@ -254,11 +242,9 @@ class SteppingStrategy(StanceController):
         base = dict(zip(N.JOINT_NAMES, self.q_desired, strict=True))
         pose = upright_pose(self.params, ankles, yaw, base)
         self.upright_from = self.targets.copy()
-        self.upright_to = np.array([pose.joints[n] for n in N.JOINT_NAMES])
+        self.upright_to = self.upright_from.copy()
         self.com_from = state.com[:2].copy()
         self.com_to = pose.pelvis_pos_m[:2].copy()
-        if HOLD_PELVIS_AFTER_TOUCHDOWN:
-            self.upright_to = self.upright_from.copy()
         self.upright_start_s = state.time_s
         self._phase = "upright"
         self._events.append(("upright", {}))
@@ -279,11 +265,9 @@ class SteppingStrategy(StanceController):
         if self._phase in ("damp", "upright"):
             ramp = min(1.0, (state.time_s - self.touchdown_s) / BETA2_S)
             kp[self._gain_joints] *= ramp
-        if self._phase in LEVEL_FEET_PHASES and HOLD_PELVIS_AFTER_TOUCHDOWN:
+        if self._phase in LEVEL_FEET_PHASES:
             self._level_feet(state)
         tau = (kp * (self.targets - state.q) - ix.kd * state.qdot)
-        if self._phase.startswith("shift"):
-            return tau + self._shift_torques(state)
         if self._phase.startswith("swing"):
             stance_only = (self.swing == "right", self.swing == "left")
             stance = "left" if self.swing == "right" else "right"
@@ -296,20 +280,18 @@ class SteppingStrategy(StanceController):
             return stance_hip_torques(state, tau, stance, self.yaw, self.pelvis_pitch)
         mass = ix.total_mass_kg
         f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
-        if self._phase == "upright" and HOLD_PELVIS_AFTER_TOUCHDOWN:
+        if self._phase == "upright":
             frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
             f = com_force(state.com, state.com_vel, goal, mass * UPRIGHT_OMEGA_RADPS ** 2,
                           2.0 * mass * UPRIGHT_OMEGA_RADPS)
         cop = cop_for_force(state, f)
-        if HOLD_PELVIS_AFTER_TOUCHDOWN and all(state.feet_in_contact):
+        if all(state.feet_in_contact):
             split = hull_split(state, cop, STANCE_COP_MARGIN_M, ix.sole_mtp_x_m)
         else:
             split = split_for_cop(state, cop, toe_x_m=ix.sole_mtp_x_m - STANCE_COP_MARGIN_M,
                                   min_share=DAMP_MIN_SHARE)
         tau = tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
-        if not HOLD_PELVIS_AFTER_TOUCHDOWN:
-            return tau
         for side, share in zip(N.SIDES, split.share, strict=True):
             tau = _hold_foot_flat(state, tau, side, float(share))
         hold = np.maximum(split.share, HOLD_MIN_SHARE)
@@ -343,17 +325,6 @@ class SteppingStrategy(StanceController):
         targets[ankle_flex] = state.q[ankle_flex] - foot_pitch + foot_pose
         targets[ankle_inv] = state.q[ankle_inv] + sign * foot_roll
         return targets
-
-    def _shift_torques(self, state: SimState) -> np.ndarray:
-        """Anticipatory load shift (departure from IV-A, whose PCG lifts at once): for
-        LOAD_SHIFT_S both feet stay down and the CoP is put under the swing foot, which
-        pushes the CoM toward the stance foot. Lifting straight away leaves the CoM
-        0.19 m medial of the stance foot; the body then falls toward the swing side
-        (0.3 m/s at touchdown) and Phase 2 must stop that too."""
-        side = N.SIDES.index(self.swing)  # type: ignore[arg-type]
-        cop = clip_to_sole(state, side, state.com[:2], STANCE_COP_MARGIN_M, state.ix.sole_mtp_x_m)
-        split = split_for_cop(state, cop, feet_down=(True, True), min_share=0.0)
-        return support_torques(state, split, force_for_cop(state, split.cop_xy))
 
     def _level_feet(self, state: SimState) -> None:
         """Phase 2: both ankles servo their soles level in the world (the stance pose's
