@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from pushlab.control.ankle import StanceController
 from pushlab.control.pd import pd_torques
 from pushlab.control.support import (
     LOAD_FEEDBACK_GAIN,
@@ -25,7 +26,7 @@ from pushlab.model.builder import build_spec, load
 from pushlab.model.params import HumanoidParams
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.state import SimState
+from pushlab.sim.state import LOAD_SENSOR_TAU_S, SimState
 
 
 def _randomise(model: mujoco.MjModel, data: mujoco.MjData, seed: int) -> None:
@@ -162,6 +163,27 @@ def test_contact_sensing_sums_each_foot(model, ix, settled) -> None:
     state.sense_contacts(geoms, force)
     assert state.foot_load_n.sum() == pytest.approx(force.sum())
     assert (state.foot_load_n > 0).all()
+
+
+def test_load_sensor_low_passes_after_its_first_reading(model, ix, settled) -> None:
+    state = SimState(model, settled, ix)
+    geoms, _, force = Q.ground_contacts(settled, ix)
+    state.sense_contacts(geoms, force)
+    first = state.foot_load_n.copy()
+    state.sense_contacts(geoms, np.zeros_like(force))
+    step = model.opt.timestep
+    assert state.foot_load_n == pytest.approx(first * LOAD_SENSOR_TAU_S / (LOAD_SENSOR_TAU_S + step))
+
+
+def test_in_place_strategies_hold_a_foot_whose_contact_flickers(model, ix, settled) -> None:
+    state = SimState(model, settled, ix)
+    state.feet_in_contact  # noqa: B018 - fills the per-step cache, overridden below
+    state._cache["feet"] = (False, True)
+    assert split_for_cop(state, state.com[:2]).share.tolist() == [0.0, 1.0]
+    state.foot_load_n = np.array([0.0, 1.0]) * ix.total_mass_kg * ix.gravity_mps2
+    held = StanceController(settled.qpos[ix.qpos_adr]).held_split(state, state.com[:2])
+    assert held.share[0] > 0.5
+    assert held.share.sum() == pytest.approx(1.0)
 
 
 def test_cop_beyond_the_toes_is_clipped_to_the_sole(model, ix, settled) -> None:

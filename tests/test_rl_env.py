@@ -44,7 +44,7 @@ def test_reward_is_the_sum_of_its_terms_and_seeds_repeat() -> None:
     assert all(np.array_equal(a, b) for a, b in zip(obs_a, obs_b, strict=True))
 
 
-def test_zero_action_is_the_stance_controller_small_push_recovered_huge_one_not() -> None:
+def test_zero_action_holds_the_stance_small_push_recovered_huge_one_not() -> None:
     small = PushRecoveryEnv(impulse_range_kgms=(5.0, 5.0))
     _, infos = _rollout(small, 0, lambda _: np.zeros(30))
     assert infos[-1]["truncated"] and infos[-1]["recovered"]

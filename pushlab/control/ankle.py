@@ -6,11 +6,12 @@ stance legs as the ground reaction that pushes the CoM with f (Eq. 2 as a Jacobi
 transpose, :mod:`pushlab.control.support`). Gains are a critically damped mass-spring on
 the whole-body CoM: kp = M ω², kd = 2 ζ M ω, ω = 3 rad/s, ζ = 1. Departure from III-A:
 the load split that places the CoP for f is regulated on the measured foot loads
-(:func:`pushlab.control.support.regulate_load`), and the force realised is the one that
-regulated CoP gives with no moment about the CoM. A sideways push leaves the far foot
-nearly unloaded by the body's roll; the open-loop split would shift the CoP further
-toward the near foot and lift the far one (a step), whereas the regulated one presses
-it down and trades part of f for keeping both feet on the floor.
+(:func:`pushlab.control.support.regulate_load`; in every in-place strategy from the
+start, :meth:`StanceController.held_split`), and the force realised is the one that
+regulated CoP gives with no moment about the CoM. A sideways push rolls the body and
+unloads the foot on the push side; the open-loop split would shift the CoP further
+away from it and lift it (a step), whereas the regulated one presses it down and trades
+part of f for keeping both feet on the floor.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 
 from pushlab.control.pd import pd_torques
 from pushlab.control.support import (
+    SupportSplit,
     cop_for_force,
     force_for_cop,
     regulate_load,
@@ -42,8 +44,9 @@ class StanceController:
 
     Gains are the joint table's ``kp``/``kd``; the weight is carried with the combined
     CoP under the CoM (:func:`pushlab.control.support.support_torques` with f = 0).
-    Subclasses add a CoM force after ``activate``; its split is regulated on the measured
-    foot loads (:func:`pushlab.control.support.regulate_load`), the stance split is not.
+    Subclasses add a CoM force after ``activate``. An in-place strategy holds both feet
+    as stance feet from the start (:meth:`held_split`); a stepping strategy carries the
+    weight on the feet it senses until its own reaction takes over.
     """
 
     name = "stance"
@@ -80,11 +83,22 @@ class StanceController:
         kp = ix.kp if scale is None else ix.kp * scale
         tau = pd_torques(state.q, state.qdot, self.q_desired, kp, ix.kd)
         force = self.com_force(state)
-        if force is None:
+        if force is None and not self.in_place:
             split = split_for_cop(state, state.com[:2])
             return tau + support_torques(state, split, np.zeros(2))
-        split = regulate_load(state, split_for_cop(state, cop_for_force(state, force)))
+        split = self.held_split(state, state.com[:2] if force is None else cop_for_force(state, force))
         return tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
+
+    def held_split(self, state: SimState, cop_xy: np.ndarray) -> SupportSplit:
+        """Both feet carry the body toward ``cop_xy`` whatever contacts they sense, their
+        loads regulated (:func:`pushlab.control.support.regulate_load`).
+
+        A foot rolling on an edge flickers out of contact for a millisecond or two; with
+        the sensed contacts the split would hand all the weight to the other foot, and the
+        leg that stopped pressing lets the rolling pelvis lift the foot for real.
+        """
+        both = (True, True)
+        return regulate_load(state, split_for_cop(state, cop_xy, feet_down=both), both)
 
     def events(self) -> list[tuple[str, dict]]:
         out, self._events = self._events, []

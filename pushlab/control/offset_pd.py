@@ -10,8 +10,9 @@ velocity, the CoM height, the CoM relative to the midpoint of the feet (x, y) an
 foot contacts. It must be read after ``mj_step1`` and :meth:`SimState.refresh`.
 
 Torques: the stance controller's PD (Eq. 3) on ``q_stance + action_scale_rad * action``
-plus its gravity compensation (combined CoP under the CoM), so a zero action is exactly
-the ``stance`` strategy.
+plus its gravity compensation (combined CoP under the CoM) on the feet it senses, so a
+zero action is the ``stance`` strategy without its held feet and load feedback
+(:meth:`pushlab.control.ankle.StanceController.held_split`): the policy may step.
 """
 
 from __future__ import annotations

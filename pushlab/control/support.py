@@ -38,10 +38,10 @@ SOLE_MARGIN_M = 0.01
 MIN_LOAD_SHARE = 0.15
 """With both feet down, each carries at least this share of the weight: an in-place
 strategy must not unload a foot (a lift-off is a step, DESIGN.md "Recovered")."""
-MIN_MEASURED_LOAD_SHARE = 0.25
+MIN_MEASURED_LOAD_SHARE = 0.35
 """Below this measured share of the weight a stance foot's commanded share is raised
 (:func:`regulate_load`); quiet stance (0.5 each) leaves it idle."""
-LOAD_FEEDBACK_GAIN = 5.0
+LOAD_FEEDBACK_GAIN = 10.0
 """Commanded share added per unit of measured share below MIN_MEASURED_LOAD_SHARE."""
 
 
@@ -115,17 +115,19 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray,
     return SupportSplit(np.array([t, 1.0 - t]), points)
 
 
-def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
+def regulate_load(state: SimState, split: SupportSplit,
+                  feet_down: tuple[bool, bool] | None = None) -> SupportSplit:
     """``split`` with each foot's share raised by LOAD_FEEDBACK_GAIN times its measured
     load deficit below MIN_MEASURED_LOAD_SHARE of the weight, renormalised to sum 1.
 
-    Only with both feet down and a measurement (``state.foot_load_n``); the pushing
-    points stay, so the combined CoP moves toward the unloaded foot. Physiologically this
-    is load feedback from the legs' force receptors (Duysens, Clarac & Cruse, Physiol.
-    Rev. 80:83-133, 2000).
+    Only with both feet down (sensed, or ``feet_down`` as in :func:`split_for_cop`) and a
+    measurement (``state.foot_load_n``); the pushing points stay, so the combined CoP
+    moves toward the unloaded foot. Physiologically this is load feedback from the legs'
+    force receptors (Duysens, Clarac & Cruse, Physiol. Rev. 80:83-133, 2000).
     """
     load = state.foot_load_n
-    if load is None or not all(state.feet_in_contact):
+    down = state.feet_in_contact if feet_down is None else feet_down
+    if load is None or not all(down):
         return split
     deficit = np.maximum(0.0, MIN_MEASURED_LOAD_SHARE - load / weight_n(state))
     share = split.share + LOAD_FEEDBACK_GAIN * deficit

@@ -13,7 +13,8 @@ geom on the floor, DESIGN "Recovered"). ``reset(options={"push": PushSpec})`` or
 Observations and torques are :mod:`pushlab.control.offset_pd`'s, shared with the ``ppo``
 strategy: actions in [-1, 1] are offsets (times ``action_scale_rad``) to the stance PD
 targets, held for ``control_dt_s`` (50 Hz); under them the stance PD and gravity
-compensation run at the physics rate, so a zero action is exactly the ``stance`` strategy.
+compensation run at the physics rate, so a zero action is the stance PD carrying the weight
+on the feet it senses (the ``stance`` strategy without its held feet and load feedback).
 The physics step is split as in the trial loop (push, ``mj_step1``, torques, ``mj_step2``)
 and an observation is read after ``mj_step1``, where the strategy reads it.
 

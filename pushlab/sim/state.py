@@ -10,6 +10,11 @@ import numpy as np
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
 
+LOAD_SENSOR_TAU_S = 0.01
+"""Time constant of the foot load sensor. Solved contact forces jump from step to step as
+contacts make and break; load feedback (:func:`pushlab.control.support.regulate_load`) on
+the raw reading rings between the feet at the solver's rate."""
+
 
 @dataclass
 class SimState:
@@ -24,8 +29,9 @@ class SimState:
     data: mujoco.MjData
     ix: ModelIndex
     foot_load_n: np.ndarray | None = None
-    """(left, right) floor normal force [N] from the last constraint solve (the previous
-    step, as a load sensor reads it); None until ``sense_contacts`` is called."""
+    """(left, right) floor normal force [N] from the constraint solves up to the last one
+    (the previous step, as a load sensor reads it), low-passed over LOAD_SENSOR_TAU_S;
+    None until ``sense_contacts`` is called."""
     _cache: dict = field(default_factory=dict, repr=False)
 
     def refresh(self) -> None:
@@ -33,9 +39,14 @@ class SimState:
         self._cache.clear()
 
     def sense_contacts(self, geoms: np.ndarray, force_n: np.ndarray) -> None:
-        """Record the foot loads of solved floor contacts (:func:`Q.ground_contacts`)."""
+        """Record the foot loads of solved floor contacts (:func:`Q.ground_contacts`),
+        filtered by a first-order low pass (the first reading is taken as it is)."""
         side = self.ix.geom_foot_side[geoms]
-        self.foot_load_n = np.array([force_n[side == s].sum() for s in (0, 1)])
+        load = np.array([force_n[side == s].sum() for s in (0, 1)])
+        if self.foot_load_n is not None:
+            step_s = self.model.opt.timestep
+            load = self.foot_load_n + step_s / (LOAD_SENSOR_TAU_S + step_s) * (load - self.foot_load_n)
+        self.foot_load_n = load
 
     @property
     def time_s(self) -> float:
