@@ -175,7 +175,7 @@ def test_load_sensor_low_passes_after_its_first_reading(model, ix, settled) -> N
     assert state.foot_load_n == pytest.approx(first * LOAD_SENSOR_TAU_S / (LOAD_SENSOR_TAU_S + step))
 
 
-def test_in_place_strategies_hold_a_foot_whose_contact_flickers(model, ix, settled) -> None:
+def test_the_stance_holds_a_foot_whose_contact_flickers(model, ix, settled) -> None:
     state = SimState(model, settled, ix)
     state.feet_in_contact  # noqa: B018 - fills the per-step cache, overridden below
     state._cache["feet"] = (False, True)

@@ -6,8 +6,8 @@ stance legs as the ground reaction that pushes the CoM with f (Eq. 2 as a Jacobi
 transpose, :mod:`pushlab.control.support`). Gains are a critically damped mass-spring on
 the whole-body CoM: kp = M ω², kd = 2 ζ M ω, ω = 3 rad/s, ζ = 1. Departure from III-A:
 the load split that places the CoP for f is regulated on the measured foot loads
-(:func:`pushlab.control.support.regulate_load`; in every in-place strategy from the
-start, :meth:`StanceController.held_split`), and the force realised is the one that
+(:func:`pushlab.control.support.regulate_load`; in every strategy from the start,
+:meth:`StanceController.held_split`), and the force realised is the one that
 regulated CoP gives with no moment about the CoM. A sideways push rolls the body and
 unloads the foot on the push side; the open-loop split would shift the CoP further
 away from it and lift it (a step), whereas the regulated one presses it down and trades
@@ -44,9 +44,9 @@ class StanceController:
 
     Gains are the joint table's ``kp``/``kd``; the weight is carried with the combined
     CoP under the CoM (:func:`pushlab.control.support.support_torques` with f = 0).
-    Subclasses add a CoM force after ``activate``. An in-place strategy holds both feet
-    as stance feet from the start (:meth:`held_split`); a stepping strategy carries the
-    weight on the feet it senses until its own reaction takes over.
+    Both feet are held as stance feet, their loads regulated (:meth:`held_split`), until
+    a subclass's reaction takes over: in-place strategies add a CoM force after
+    ``activate``, stepping strategies lift a foot.
     """
 
     name = "stance"
@@ -83,9 +83,6 @@ class StanceController:
         kp = ix.kp if scale is None else ix.kp * scale
         tau = pd_torques(state.q, state.qdot, self.q_desired, kp, ix.kd)
         force = self.com_force(state)
-        if force is None and not self.in_place:
-            split = split_for_cop(state, state.com[:2])
-            return tau + support_torques(state, split, np.zeros(2))
         split = self.held_split(state, state.com[:2] if force is None else cop_for_force(state, force))
         return tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
 

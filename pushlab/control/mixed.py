@@ -1,15 +1,13 @@
 """The mixed controller (paper V): in-place, single or double step, picked per push.
 
-Until the reaction starts every candidate holds the stance pose, so the mixed controller
-runs the in-place one (which also holds both feet down,
-:meth:`pushlab.control.ankle.StanceController.held_split`, where a stepping strategy on
-its own carries the weight on the feet it senses); at reaction start (push end +
-latency) it picks from the CoM velocity, the state it can measure, with the strategy
-domains mapped into the velocity plane (:class:`pushlab.search.domains.Domains`,
-``policies/domains.json``), and hands control to the pick for the rest of the trial.
-``mode="oracle"`` is the paper's pick by the known push force (V: "based on which domain
-the user input push falls into"); it is labelled so because the controller is told the
-push (:meth:`observe_push`), which no other strategy is.
+Until the reaction starts every candidate is the same stance controller, so the mixed
+controller runs the in-place one; at reaction start (push end + latency) it picks from
+the CoM velocity, the state it can measure, with the strategy domains mapped into the
+velocity plane (:class:`pushlab.search.domains.Domains`, ``policies/domains.json``), and
+hands control to the pick for the rest of the trial. ``mode="oracle"`` is the paper's
+pick by the known push force (V: "based on which domain the user input push falls into");
+it is labelled so because the controller is told the push (:meth:`observe_push`), which
+no other strategy is.
 """
 
 from __future__ import annotations
