@@ -80,13 +80,12 @@ def test_the_ankle_strategy_recovers_what_the_stance_pd_does_not() -> None:
 
 def test_a_sideways_push_leaves_both_feet_loaded_in_place() -> None:
     """30 kg m/s to the right: before the feet were held, the left foot lifted from 21.8."""
-    result = run_trial(TrialSpec("ankle", _push(-90, 30)))
+    push = _push(-90, 30)
+    result = run_trial(TrialSpec("ankle", push))
     assert result.record["recovered"], result.record["failure_reason"]
     e = result.episode
     side = e.info.foot_side_of_geom(e.contact_geom)
-    push_start, push_end = (next(t for t, name, _ in e.events if name == key)
-                            for key in ("push_start", "push_end"))
-    steps = np.flatnonzero((e.time_s >= push_start) & (e.time_s <= push_end + 0.5))
+    steps = np.flatnonzero((e.time_s >= push.start_s) & (e.time_s <= push.end_s + 0.5))
     left_load = np.bincount(e.contact_step[side == 0], e.contact_force_n[side == 0],
                             minlength=e.n_steps)[steps]
     assert left_load.min() > 0.0
