@@ -94,8 +94,7 @@ class StanceController:
         the sensed contacts the split would hand all the weight to the other foot, and the
         leg that stopped pressing lets the rolling pelvis lift the foot for real.
         """
-        both = (True, True)
-        return regulate_load(state, split_for_cop(state, cop_xy, feet_down=both), both)
+        return regulate_load(state, split_for_cop(state, cop_xy, feet_down=(True, True)))
 
     def events(self) -> list[tuple[str, dict]]:
         out, self._events = self._events, []

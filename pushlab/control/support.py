@@ -115,19 +115,17 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray,
     return SupportSplit(np.array([t, 1.0 - t]), points)
 
 
-def regulate_load(state: SimState, split: SupportSplit,
-                  feet_down: tuple[bool, bool] | None = None) -> SupportSplit:
+def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
     """``split`` with each foot's share raised by LOAD_FEEDBACK_GAIN times its measured
     load deficit below MIN_MEASURED_LOAD_SHARE of the weight, renormalised to sum 1.
 
-    Only with both feet down (sensed, or ``feet_down`` as in :func:`split_for_cop`) and a
-    measurement (``state.foot_load_n``); the pushing points stay, so the combined CoP
-    moves toward the unloaded foot. Physiologically this is load feedback from the legs'
-    force receptors (Duysens, Clarac & Cruse, Physiol. Rev. 80:83-133, 2000).
+    For a split of two stance feet (the caller holds both down, whatever they sense) and
+    only with a measurement (``state.foot_load_n``); the pushing points stay, so the
+    combined CoP moves toward the unloaded foot. Physiologically this is load feedback
+    from the legs' force receptors (Duysens, Clarac & Cruse, Physiol. Rev. 80:83-133, 2000).
     """
     load = state.foot_load_n
-    down = state.feet_in_contact if feet_down is None else feet_down
-    if load is None or not all(down):
+    if load is None:
         return split
     deficit = np.maximum(0.0, MIN_MEASURED_LOAD_SHARE - load / weight_n(state))
     share = split.share + LOAD_FEEDBACK_GAIN * deficit
