@@ -18,7 +18,7 @@ def _trace(**overrides) -> Trace:
     steps = np.repeat(np.arange(N), 4)
     sides = np.tile([0, 0, 1, 1], N)
     base = dict(time_s=T, pelvis_z_m=np.full(N, 0.92), com_vel_mps=np.zeros((N, 3)),
-                torso_up_z=np.ones(N), foot_pos_m=feet, contact_step=steps,
+                torso_up_z=np.ones(N), sole_pos_m=feet, contact_step=steps,
                 contact_foot_side=sides, push_start_s=0.2, push_end_s=0.4,
                 standing_pelvis_z_m=0.92, in_place=True, unstable=False)
     base.update(overrides)
@@ -71,11 +71,11 @@ def test_a_lifted_foot_is_a_step_not_an_in_place_success() -> None:
 
 
 def test_a_foot_sliding_three_cm_is_stepped() -> None:
-    feet = _trace().foot_pos_m.copy()
+    feet = _trace().sole_pos_m.copy()
     feet[T > 1.0, 0, 0] = 0.031
-    assert classify(_trace(foot_pos_m=feet)).failure_reason == "stepped"
+    assert classify(_trace(sole_pos_m=feet)).failure_reason == "stepped"
     feet[T > 1.0, 0, 0] = 0.029
-    assert classify(_trace(foot_pos_m=feet)).recovered
+    assert classify(_trace(sole_pos_m=feet)).recovered
 
 
 def test_unstable_wins() -> None:

@@ -97,7 +97,7 @@ def test_in_place_success_never_moves_a_foot_per_the_log(tmp_path) -> None:
     log = read_mcap(write_mcap(tmp_path / "ankle.mcap", result))
     states = log.messages["/pushlab/state"]
     for side in ("left", "right"):
-        pos = np.array([s["feet"][side]["pos_m"] for s in states])
+        pos = np.array([s["feet"][side]["sole_m"] for s in states])
         assert np.linalg.norm(pos[:, :2] - pos[0, :2], axis=1).max() < 0.03
         touching = [any(c["geom"].startswith(side) for c in s["contacts"]) for s in states]
         assert all(touching)

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 
+import mujoco
 import numpy as np
 import pytest
 
+from pushlab.model.builder import load
+from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
 
@@ -26,6 +29,43 @@ def test_small_push_is_recovered_in_place(small) -> None:
     assert rec["steps_taken"] == 0 and rec["max_foot_displacement_m"] < 0.005
     assert rec["impulse_kgms"] == pytest.approx(5.0)
     assert rec["impulse_per_mass_mps"] == pytest.approx(5.0 / rec["total_mass_kg"], abs=1e-6)
+
+
+def _rolled(episode, side: int, pivot_in_foot_m: np.ndarray, axis: np.ndarray, angle_rad: float,
+            shift_m: np.ndarray):
+    """The episode with one foot held in its step-0 pose rolled by ``angle_rad`` about a
+    line through ``pivot_in_foot_m`` along ``axis`` (both in the foot frame), then shifted
+    by ``shift_m`` (world)."""
+    xpos, xquat = episode.xpos.copy(), episode.xquat.copy()
+    body = episode.info.foot_bodies[side]
+    q0, p0 = xquat[0, body].copy(), xpos[0, body].copy()
+    pivot, axis_world, turn, arm, q1 = (np.empty(n) for n in (3, 3, 4, 3, 4))
+    mujoco.mju_rotVecQuat(pivot, pivot_in_foot_m, q0)
+    mujoco.mju_rotVecQuat(axis_world, axis, q0)
+    mujoco.mju_axisAngle2Quat(turn, axis_world, angle_rad)
+    mujoco.mju_rotVecQuat(arm, -pivot, turn)
+    mujoco.mju_mulQuat(q1, turn, q0)
+    xpos[:, body] = p0 + pivot + arm + shift_m
+    xquat[:, body] = q1
+    return dataclasses.replace(episode, xpos=xpos, xquat=xquat)
+
+
+def test_a_foot_rolling_onto_its_toes_or_edge_is_no_slide_but_a_shift_is(small) -> None:
+    """Slides are read at the sole's centre: a 15 degree heel rise about the toe joint or
+    a roll onto the inner edge moves the ankle origin 2-3 cm but the sole centre a few mm;
+    a 3.1 cm shift moves both by 3.1 cm."""
+    ep, ix = small.episode, ModelIndex.of(load("nominal")[0])
+    centre = np.array(ix.sole_centre_m)
+    toe_line = np.array([ix.sole_mtp_x_m, 0.0, centre[2]])
+    inner_edge = np.array([centre[0], -ix.sole_half_width_m, centre[2]])
+    for pivot, axis in ((toe_line, [0.0, 1.0, 0.0]), (inner_edge, [1.0, 0.0, 0.0])):
+        rolled = _rolled(ep, 0, pivot, np.array(axis), np.radians(15), np.zeros(3))
+        ankle = np.linalg.norm(rolled.foot_pos_m[0, 0, :2] - ep.foot_pos_m[0, 0, :2])
+        sole = np.linalg.norm(rolled.sole_pos_m[0, 0, :2] - ep.sole_pos_m[0, 0, :2])
+        assert ankle > 0.015 and sole < 0.006, (ankle, sole)
+    shift = np.array([0.031, 0.0, 0.0])
+    moved = _rolled(ep, 0, centre, np.array([0.0, 0.0, 1.0]), 0.0, shift)
+    assert moved.sole_pos_m[-1, 0] - ep.sole_pos_m[0, 0] == pytest.approx(shift, abs=1e-9)
 
 
 def test_passive_body_falls_without_a_push() -> None:

@@ -110,7 +110,7 @@ SCENE_UPDATE_SCHEMA = _obj(
                         type={"type": "integer", "enum": [0, 1]}, id=_STR)),
     entities=_arr(_ENTITY))
 
-_FOOT = _obj(pos_m=_VEC, quat_wxyz=_VEC)
+_FOOT = _obj(pos_m=_VEC, quat_wxyz=_VEC, sole_m=_VEC)
 STATE_SCHEMA = _obj(
     "pushlab.State",
     time_s=_NUM, qpos=_arr(_nullable(_NUM)), qvel=_arr(_nullable(_NUM)), com_m=_VEC,
@@ -208,6 +208,7 @@ def _state_messages(ep: Episode) -> Iterator[Stamped]:
     loaded = np.isfinite(cop_raw).all(axis=1)
     feet_pos = _floats(ep.foot_pos_m, _DP)
     feet_quat = _floats(ep.xquat[:, list(info.foot_bodies)], _DP)
+    soles = _floats(ep.sole_pos_m, _DP)
     pelvis_z, up_z = _floats(ep.pelvis_z_m, _DP), _floats(ep.torso_up_z, _DP)
     push = _floats(ep.push_force_n, _DP_FORCE)
     c_geom = [info.geom_names[g] for g in ep.contact_geom]
@@ -217,7 +218,8 @@ def _state_messages(ep: Episode) -> Iterator[Stamped]:
     for k, t in enumerate(ep.time_s.tolist()):
         contacts = [{"geom": c_geom[i], "pos_m": c_pos[i], "normal_force_n": c_force[i]}
                     for i in range(bounds[k], bounds[k + 1])]
-        feet = {side: {"pos_m": feet_pos[k][s], "quat_wxyz": feet_quat[k][s]}
+        feet = {side: {"pos_m": feet_pos[k][s], "quat_wxyz": feet_quat[k][s],
+                       "sole_m": soles[k][s]}
                 for s, side in enumerate(("left", "right"))}
         yield _ns(t), "/pushlab/state", {
             "time_s": round(t, 9), "qpos": qpos[k], "qvel": qvel[k], "com_m": com[k],
@@ -391,7 +393,7 @@ def trace_from_mcap(path: str | Path) -> Trace:
     return Trace(
         time_s=col("time_s"), pelvis_z_m=col("pelvis_z_m"), com_vel_mps=col("com_vel_mps"),
         torso_up_z=col("torso_up_z"),
-        foot_pos_m=np.array([[s["feet"]["left"]["pos_m"], s["feet"]["right"]["pos_m"]]
+        sole_pos_m=np.array([[s["feet"]["left"]["sole_m"], s["feet"]["right"]["sole_m"]]
                              for s in states], dtype=float).reshape(-1, 2, 3),
         contact_step=steps, contact_foot_side=sides,
         push_start_s=float(push["start_s"]), push_end_s=float(push["end_s"]),

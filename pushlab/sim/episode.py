@@ -31,6 +31,8 @@ class ModelInfo:
     gravity_mps2: float
     standing_pelvis_z_m: float
     timestep_s: float
+    sole_centre_m: tuple[float, float, float]
+    """Bottom centre of the rear sole in the foot frame (:attr:`ModelIndex.sole_centre_m`)."""
 
     @staticmethod
     def of(model: mujoco.MjModel, ix: ModelIndex, standing_pelvis_z_m: float) -> ModelInfo:
@@ -46,6 +48,7 @@ class ModelInfo:
             gravity_mps2=ix.gravity_mps2,
             standing_pelvis_z_m=standing_pelvis_z_m,
             timestep_s=float(model.opt.timestep),
+            sole_centre_m=ix.sole_centre_m,
         )
 
     def foot_side_of_geom(self, geom_ids: np.ndarray) -> np.ndarray:
@@ -101,6 +104,19 @@ class Episode:
     def foot_pos_m(self) -> np.ndarray:
         """(T, 2, 3) world positions of the left and right foot bodies."""
         return self.xpos[:, list(self.info.foot_bodies)]
+
+    @property
+    def sole_pos_m(self) -> np.ndarray:
+        """(T, 2, 3) world positions of the left and right rear soles' bottom centres.
+
+        This is where a foot's slide is read (DESIGN "Recovered"): the ankle origin, 7.5 cm
+        above the sole, also travels when the foot rolls onto an edge or its toes.
+        """
+        quat = self.xquat[:, list(self.info.foot_bodies)].reshape(-1, 4)
+        offset = np.empty((len(quat), 3))
+        for k, q in enumerate(quat):
+            mujoco.mju_rotVecQuat(offset[k], np.array(self.info.sole_centre_m), q)
+        return self.foot_pos_m + offset.reshape(-1, 2, 3)
 
     def contacts_at(self, step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(geom ids, positions, normal forces) of the floor contacts at ``step``."""

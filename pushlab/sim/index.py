@@ -39,6 +39,9 @@ class ModelIndex:
     sole_mtp_x_m: float
     """The toe joint (front edge of the rear foot) along the foot's x axis [m]."""
     sole_half_width_m: float
+    sole_centre_m: tuple[float, float, float]
+    """Centre of the rear sole's bottom face in the foot frame [m]: the point whose
+    horizontal travel is a foot's slide (a foot rolling about an edge barely moves it)."""
     floor_geom: int
     foot_geoms: tuple[np.ndarray, np.ndarray]
     foot_body: tuple[int, int]
@@ -87,6 +90,7 @@ class ModelIndex:
             sole_toe_x_m=toe,
             sole_mtp_x_m=float(model.body(N.side_name("left", "toes")).pos[0]),
             sole_half_width_m=half_width,
+            sole_centre_m=_sole_centre(model),
             floor_geom=model.geom(N.FLOOR).id,
             foot_geoms=(feet[0], feet[1]),
             foot_body=(model.body(N.side_name("left", "foot")).id,
@@ -101,6 +105,12 @@ class ModelIndex:
     def joint_index(self, name: str) -> int:
         """Position of a joint in the controller's joint vectors."""
         return N.JOINT_NAMES.index(name)
+
+
+def _sole_centre(model: mujoco.MjModel) -> tuple[float, float, float]:
+    """Bottom-face centre of the left rear sole box, in its foot frame."""
+    foot = model.geom(N.side_name("left", "foot_geom"))
+    return float(foot.pos[0]), float(foot.pos[1]), float(foot.pos[2] - foot.size[2])
 
 
 def _sole_extent(model: mujoco.MjModel) -> tuple[float, float, float]:

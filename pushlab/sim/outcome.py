@@ -3,7 +3,8 @@
 Within ``settle_s`` after the push ends: no geom but the feet ever touches the ground,
 the pelvis never drops below 70 % of its standing height, and at the end the horizontal
 CoM speed is under 0.05 m/s and the trunk is within 20° of upright. In-place strategies
-must also keep both feet where they were (no lift-off, slide under 3 cm); stepping
+must also keep both feet where they were (no lift-off, slide under 3 cm, read at the
+centre of the sole so that a foot rolling onto an edge or its toes is not a slide); stepping
 strategies must take exactly their number of steps (a single step is one touchdown).
 
 :func:`classify` is a pure function of a :class:`Trace`, so the verdict can be re-derived
@@ -36,8 +37,9 @@ class Trace:
     pelvis_z_m: np.ndarray
     com_vel_mps: np.ndarray
     torso_up_z: np.ndarray
-    foot_pos_m: np.ndarray
-    """(T, 2, 3): left and right foot positions."""
+    sole_pos_m: np.ndarray
+    """(T, 2, 3): left and right rear soles' bottom centres (:attr:`Episode.sole_pos_m`);
+    a foot's slide and its touchdown position are read here."""
     contact_step: np.ndarray
     contact_foot_side: np.ndarray
     """Per floor contact: 0 left foot, 1 right foot, -1 any other geom."""
@@ -99,7 +101,7 @@ def _touchdowns(trace: Trace, down: np.ndarray) -> tuple[list[Touchdown], str | 
             else:
                 if off_run >= min_off:
                     touchdowns.append(Touchdown(float(trace.time_s[k]), name,
-                                                tuple(map(float, trace.foot_pos_m[k, side]))))
+                                                tuple(map(float, trace.sole_pos_m[k, side]))))
                 off_run = 0
     touchdowns.sort(key=lambda t: t.time_s)
     return touchdowns, first_lift[1]
@@ -116,8 +118,8 @@ def _time_to_settle(t: np.ndarray, still: np.ndarray, push_end_s: float) -> floa
 def classify(trace: Trace) -> Outcome:
     """The outcome of a trial from its trace (DESIGN.md "Recovered")."""
     t = trace.time_s
-    feet0 = trace.foot_pos_m[np.searchsorted(t, trace.push_start_s).clip(0, len(t) - 1)]
-    slide = np.linalg.norm(trace.foot_pos_m[:, :, :2] - feet0[None, :, :2], axis=2)
+    feet0 = trace.sole_pos_m[np.searchsorted(t, trace.push_start_s).clip(0, len(t) - 1)]
+    slide = np.linalg.norm(trace.sole_pos_m[:, :, :2] - feet0[None, :, :2], axis=2)
     max_disp = float(slide[t >= trace.push_start_s].max(initial=0.0))
     down = _foot_down(trace)
     touchdowns, stepping_foot = _touchdowns(trace, down)

@@ -196,7 +196,7 @@ def trace_of(episode: Episode, spec: TrialSpec, in_place: bool,
     """The outcome inputs of an Episode."""
     return Trace(
         time_s=episode.time_s, pelvis_z_m=episode.pelvis_z_m, com_vel_mps=episode.com_vel_mps,
-        torso_up_z=episode.torso_up_z, foot_pos_m=episode.foot_pos_m,
+        torso_up_z=episode.torso_up_z, sole_pos_m=episode.sole_pos_m,
         contact_step=episode.contact_step,
         contact_foot_side=episode.info.foot_side_of_geom(episode.contact_geom),
         push_start_s=spec.push.start_s, push_end_s=spec.push.end_s,
