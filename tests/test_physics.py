@@ -22,6 +22,7 @@ from pushlab.control.support import (
     split_for_cop,
     support_torques,
 )
+from pushlab.model import names as N
 from pushlab.model.builder import build_spec, load
 from pushlab.model.params import HumanoidParams
 from pushlab.sim import queries as Q
@@ -93,12 +94,23 @@ def _foot_point_jacobian_fd(model, data, body: int, point: np.ndarray) -> np.nda
                         lambda d: d.xpos[body] + d.xmat[body].reshape(3, 3) @ local)
 
 
-def test_support_torques_are_jacobian_transpose_of_the_ground_reaction(model, ix, settled) -> None:
+@pytest.mark.parametrize("left_x_from_toe_joint_m", [-0.05, 0.03])
+def test_support_torques_are_jacobian_transpose_of_the_ground_reaction(model, ix, settled,
+                                                                       left_x_from_toe_joint_m) -> None:
     """τ = h - Σ J_f^T F_f for F_f = w_f (f_x, f_y, M g) at each foot's point, with J_f by
-    finite differences (this is the ankle strategy's Eq. 2 mapping, support.py)."""
+    finite differences (this is the ankle strategy's Eq. 2 mapping, support.py). A point
+    ahead of the toe joint is fixed to the toe segment, so its Jacobian has the toe joint."""
     _randomise(model, settled, 4)
     state = SimState(model, settled, ix)
-    split = SupportSplit(np.array([0.3, 0.7]), np.array([[0.05, 0.12], [-0.02, -0.15]]))
+    toes = [model.body(N.side_name(s, "toes")).id for s in N.SIDES]
+    along = [ix.sole_mtp_x_m + left_x_from_toe_joint_m, ix.sole_mtp_x_m - 0.08]
+    sideways = [0.02, -0.03]
+    points, bodies = [], []
+    for side in (0, 1):
+        frame = settled.xmat[ix.foot_body[side]].reshape(3, 3)
+        points.append((settled.xpos[ix.foot_body[side]] + frame @ [along[side], sideways[side], 0.0])[:2])
+        bodies.append(toes[side] if along[side] > ix.sole_mtp_x_m else ix.foot_body[side])
+    split = SupportSplit(np.array([0.3, 0.7]), np.array(points))
     force = np.array([40.0, -25.0])
     ours = support_torques(state, split, force)
     still = mujoco.MjData(model)
@@ -107,7 +119,7 @@ def test_support_torques_are_jacobian_transpose_of_the_ground_reaction(model, ix
     expected = still.qfrc_bias[6:].copy()
     for side in (0, 1):
         point = np.array([*split.point_xy[side], 0.0])
-        jac = _foot_point_jacobian_fd(model, still, ix.foot_body[side], point)
+        jac = _foot_point_jacobian_fd(model, still, bodies[side], point)
         reaction = split.share[side] * np.array([*force, ix.total_mass_kg * ix.gravity_mps2])
         expected -= (jac.T @ reaction)[6:]
     assert ours == pytest.approx(expected, abs=2e-4)

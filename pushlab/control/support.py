@@ -6,7 +6,8 @@ The joint torques that make the feet push on the ground with a chosen wrench:
 
 with h the torque that holds each joint's distal subtree against gravity, s_f the point
 where foot f pushes, and w_f its share of the load. For a hinge with anchor p and axis a,
-J_f^T F enters as a · ((s_f - p) × F), only for the joints on that foot's chain.
+J_f^T F enters as a · ((s_f - p) × F), only for the joints on that foot's chain (hip, knee,
+ankle, and the toe joint when s_f lies on the toes).
 
 With f = 0 and the combined CoP under the CoM this is gravity compensation by virtual
 forces (the stance controller). With a horizontal CoM force f (Eq. 1) the CoP moves to
@@ -135,6 +136,10 @@ def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
 def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray) -> np.ndarray:
     """Joint torques [N*m] for the ground reaction (w_f f, w_f M g) at each foot's point.
 
+    The chain of a foot is its hip, knee and ankle, and its toe joint when the point lies
+    on the toes: the reaction then enters the body through the toe segment, and a toe
+    joint left to its PD bends under it and lets the heel rise.
+
     a · (r × F) is written out as F · (a × r) with the cross product by components (this
     runs every physics step).
     """
@@ -143,14 +148,26 @@ def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray
     anchor = d.xanchor[ix.joint_slice]
     g = -state.model.opt.gravity[2]
     tau = (g * ix.subtree_mass_kg) * _cross_z(axis, d.subtree_com[ix.joint_body_ids] - anchor)
-    leg = np.maximum(ix.leg_side, 0)
-    on_leg = (ix.leg_side >= 0) * split.share[leg]
+    chain = ix.leg_side.copy()
+    for side, toe in enumerate(ix.toe_joint):
+        if _on_toes(state, side, split.point_xy[side]):
+            chain[toe] = side
+    leg = np.maximum(chain, 0)
+    on_leg = (chain >= 0) * split.share[leg]
     point = split.point_xy[leg]
     rx, ry, rz = point[:, 0] - anchor[:, 0], point[:, 1] - anchor[:, 1], -anchor[:, 2]
     ax, ay, az = axis[:, 0], axis[:, 1], axis[:, 2]
     fx, fy, fz = force_xy_n[0], force_xy_n[1], g * ix.total_mass_kg
     moment = fx * (ay * rz - az * ry) + fy * (az * rx - ax * rz) + fz * (ax * ry - ay * rx)
     return tau - on_leg * moment
+
+
+def _on_toes(state: SimState, side: int, point_xy: np.ndarray) -> bool:
+    """The pushing point lies ahead of foot ``side``'s toe joint, on its toe segment."""
+    body = state.ix.foot_body[side]
+    frame = state.data.xmat[body]
+    rx, ry = point_xy[0] - state.data.xpos[body, 0], point_xy[1] - state.data.xpos[body, 1]
+    return bool(rx * frame[0] + ry * frame[3] > state.ix.sole_mtp_x_m)
 
 
 def weight_n(state: SimState) -> float:

@@ -29,6 +29,10 @@ class ModelIndex:
     leg_side: np.ndarray
     """Per joint: 0 or 1 if it lies on the chain from the pelvis to the left or right rear
     foot (hip, knee, ankle: the joints a foot's ground reaction passes through), else -1."""
+    toe_joint: np.ndarray
+    """(left, right) positions of the toe joints in the controller's joint vectors; a toe
+    joint joins its foot's chain when the foot pushes on its toes
+    (:func:`pushlab.control.support.support_torques`)."""
     geom_foot_side: np.ndarray
     """Per geom id: 0 left foot, 1 right foot, -1 any other geom."""
     qpos_slice: slice
@@ -83,6 +87,7 @@ class ModelIndex:
             kd=np.array([j.kd_nms_per_rad for j in N.JOINTS], dtype=float),
             torque_limit=np.array([j.torque_limit_nm for j in N.JOINTS], dtype=float),
             leg_side=np.array([side_of.get(n, -1) for n in N.JOINT_NAMES]),
+            toe_joint=np.array([N.JOINT_NAMES.index(N.side_name(s, "toe")) for s in N.SIDES]),
             geom_foot_side=foot_side,
             qpos_slice=slice(7, 7 + n),
             dof_slice=slice(6, 6 + n),
