@@ -45,6 +45,16 @@ def test_the_lowest_strategy_whose_domain_holds_the_push_is_picked(force, expect
     assert dom.pick(np.array(force) * 0.2 / 75, "velocity") == expected
 
 
+def test_a_push_outside_every_margin_goes_to_the_lowest_hull_that_holds_it() -> None:
+    """Sideways on this model the single step recovers nothing beyond the hip's max, so
+    both domains end at the same point; a push between 95 % and 100 % of it goes to hip."""
+    dom = _domains({"hip": 100.0, "single-step": 100.0})
+    assert dom.pick(np.array([0.0, -98.0]), "force", margin=0.95) == "hip"
+    assert dom.pick(np.array([0.0, -102.0]), "force", margin=0.95) == "single-step"
+    wider = _domains({"hip": 100.0, "single-step": 200.0})
+    assert wider.pick(np.array([0.0, -98.0]), "force", margin=0.95) == "single-step"
+
+
 def test_mixed_runs_the_picked_strategy_exactly(tmp_path: Path) -> None:
     """With every push inside the in-place domain, mixed is the hip strategy bit for bit."""
     path = _domains({"hip": 1000.0}).save(tmp_path / "d.json")

@@ -23,8 +23,9 @@ from pushlab.sim.state import SimState
 
 MODES = ("velocity", "oracle")
 PICK_MARGIN = 0.95
-"""A push is given to a strategy only when it lies inside 95 % of that strategy's hull:
-the hull's vertices are that strategy's max pushes, right at its edge."""
+"""A push is given to the lowest strategy whose hull, scaled by 0.95, holds it: the hull's
+vertices are that strategy's max pushes, right at its edge. A push outside every scaled
+hull goes to the lowest strategy whose full hull holds it (:meth:`Domains.pick`)."""
 DEFAULT_DOMAINS = Path(__file__).resolve().parents[2] / "policies" / "domains.json"
 
 

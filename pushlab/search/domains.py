@@ -74,13 +74,16 @@ class Domains:
 
     def pick(self, point_xy: np.ndarray, plane: str = "velocity", margin: float = 1.0) -> str:
         """The lowest strategy whose hull in ``plane``, scaled by ``margin``, holds the
-        point (a CoM velocity at push end, or for the paper's pick a push force); the most
-        capable one when none does."""
+        point (a CoM velocity at push end, or for the paper's pick a push force); else the
+        lowest whose full hull holds it (a push at the edge of every domain goes to a
+        strategy measured to recover it, not to one whose domain ends before it); the most
+        capable one when no hull does."""
         names = [n for n in ORDER if n in self.points]
         xy = np.asarray(point_xy, dtype=float)[:2]
-        for name in names:
-            if Delaunay(margin * self.hull(name, plane)).find_simplex(xy) >= 0:
-                return name
+        for scale in (margin, 1.0):
+            for name in names:
+                if Delaunay(scale * self.hull(name, plane)).find_simplex(xy) >= 0:
+                    return name
         return names[-1]
 
 
