@@ -20,7 +20,7 @@ from pushlab.log.geometry import FLOOR_HALF_SIZE_M, Shape, shapes, wxyz_to_xyzw
 from pushlab.model.builder import load
 from pushlab.model.names import CHEST_SITE, JOINTS
 from pushlab.sim.episode import Episode
-from pushlab.sim.queries import support_polygon
+from pushlab.sim.queries import rotate_by_quats, support_polygon
 from pushlab.sim.trial import TrialResult
 
 SPATIAL_RATE_HZ = 100.0
@@ -82,13 +82,6 @@ def _log_static(rec: rr.RecordingStream, variant: str) -> None:
             static=True)
 
 
-def _rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate the vector ``v`` by each of the (N, 4) quaternions."""
-    w, q = quat_wxyz[:, :1], quat_wxyz[:, 1:]
-    t = 2.0 * np.cross(q, np.broadcast_to(v, q.shape))
-    return v + w * t + np.cross(q, t)
-
-
 def _support_strips(ep: Episode, steps: np.ndarray) -> list[np.ndarray]:
     """Closed support-polygon outline per step (empty when nothing is loaded)."""
     strips = []
@@ -124,7 +117,7 @@ def _log_spatial(rec: rr.RecordingStream, result: TrialResult) -> None:
     model, _ = load(result.spec.variant)
     chest = model.site(CHEST_SITE)
     thorax = int(chest.bodyid[0])
-    chest_m = ep.xpos[steps, thorax] + _rotate(ep.xquat[steps, thorax], chest.pos)
+    chest_m = ep.xpos[steps, thorax] + rotate_by_quats(ep.xquat[steps, thorax], chest.pos)
     force = ep.push_force_n[steps]
     mag = np.linalg.norm(force, axis=1)
     on = mag > 0

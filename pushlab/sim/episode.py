@@ -113,9 +113,7 @@ class Episode:
         above the sole, also travels when the foot rolls onto an edge or its toes.
         """
         quat = self.xquat[:, list(self.info.foot_bodies)].reshape(-1, 4)
-        offset = np.empty((len(quat), 3))
-        for k, q in enumerate(quat):
-            mujoco.mju_rotVecQuat(offset[k], np.array(self.info.sole_centre_m), q)
+        offset = Q.rotate_by_quats(quat, np.array(self.info.sole_centre_m))
         return self.foot_pos_m + offset.reshape(-1, 2, 3)
 
     def contacts_at(self, step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

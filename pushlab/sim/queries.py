@@ -119,3 +119,9 @@ def foot_in_contact(geom_ids: np.ndarray, ix: ModelIndex) -> tuple[bool, bool]:
     sides = ix.geom_foot_side[geom_ids]
     return bool((sides == 0).any()), bool((sides == 1).any())
 
+
+def rotate_by_quats(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The vector ``v`` (3,) rotated by each of the (N, 4) quaternions (w, x, y, z)."""
+    w, q = quat_wxyz[:, :1], quat_wxyz[:, 1:]
+    t = 2.0 * np.cross(q, np.broadcast_to(v, q.shape))
+    return v + w * t + np.cross(q, t)
