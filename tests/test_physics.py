@@ -28,6 +28,7 @@ from pushlab.model.params import HumanoidParams
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.state import LOAD_SENSOR_TAU_S, SimState
+from pushlab.sim.trial import settled_state
 
 
 def _randomise(model: mujoco.MjModel, data: mujoco.MjData, seed: int) -> None:
@@ -247,3 +248,54 @@ def test_capture_point_and_cop_formulas() -> None:
     assert np.isnan(Q.center_of_pressure(pos, force * 0)).all()
     hull = Q.support_polygon(np.vstack([pos, [[0.1, 0.05, 0.0]]]), np.append(force, 50.0))
     assert len(hull) == 4
+
+
+@pytest.mark.parametrize("variant", ["nominal", "no-creep"])
+def test_the_soles_carry_the_weight_in_quiet_stance(variant: str) -> None:
+    """The contacts' normal forces, read from pyramidal facets or elliptic first rows, sum
+    to M g in the settled stance."""
+    model = load(variant)[0]
+    ix = ModelIndex.of(model)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, settled_state(variant)[0], mujoco.mjtState.mjSTATE_INTEGRATION)
+    mujoco.mj_forward(model, data)
+    _, _, force = Q.ground_contacts(data, ix)
+    assert force.sum() == pytest.approx(ix.total_mass_kg * ix.gravity_mps2, rel=0.02)
+
+
+def _sole_on_the_floor(model: mujoco.MjModel, ix: ModelIndex,
+                       mass_kg: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A box the size of the humanoid's rear sole, with its friction and contact options."""
+    foot = model.geom(int(ix.foot_geoms[0][0]))
+    spec = mujoco.MjSpec()
+    spec.option.timestep = model.opt.timestep
+    spec.option.cone, spec.option.impratio = model.opt.cone, model.opt.impratio
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
+                            friction=model.geom_friction[0].tolist())
+    body = spec.worldbody.add_body(pos=[0, 0, float(foot.size[2])])
+    body.add_freejoint()
+    body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=foot.size.tolist(), mass=mass_kg,
+                  friction=foot.friction.tolist(), condim=int(foot.condim[0]))
+    sole = spec.compile()
+    return sole, mujoco.MjData(sole)
+
+
+@pytest.mark.parametrize("load_fraction_of_mu", [0.5, 1.2])
+def test_a_no_creep_sole_holds_inside_its_friction_cone_and_slides_outside(
+        load_fraction_of_mu: float) -> None:
+    """Half the body on one sole of the ``no-creep`` variant, pushed sideways for 2 s at a
+    fraction of mu M g: under 1 mm inside the cone (MuJoCo's default friction, the nominal
+    model's, creeps 4.4 mm), a slide outside it."""
+    model, _ = load("no-creep")
+    mass_kg = 37.5
+    sole, data = _sole_on_the_floor(model, ModelIndex.of(model), mass_kg)
+    mujoco.mj_step(sole, data, 200)
+    x0 = data.qpos[0]
+    mu = float(model.geom_friction[0, 0])
+    data.xfrc_applied[1, 0] = load_fraction_of_mu * mu * mass_kg * -sole.opt.gravity[2]
+    mujoco.mj_step(sole, data, int(2.0 / sole.opt.timestep))
+    moved_m = data.qpos[0] - x0
+    if load_fraction_of_mu < 1.0:
+        assert abs(moved_m) < 1e-3
+    else:
+        assert moved_m > 0.5

@@ -76,6 +76,8 @@ class _Builder:
         opt = self.spec.option
         opt.timestep = p.timestep_s
         opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if p.elliptic_cones else mujoco.mjtCone.mjCONE_PYRAMIDAL
+        opt.impratio = p.contact_impratio
         self._joint_defs = {j.name: j for j in N.JOINTS}
 
     # -- helpers -------------------------------------------------------------------------

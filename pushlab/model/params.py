@@ -28,6 +28,14 @@ class HumanoidParams:
     """Forward lean of the whole body about the ankles, so the CoM stands ~3.5 cm ahead of
     the ankle joints as in human quiet stance (Winter 2009)."""
     friction: float = 0.9
+    elliptic_cones: bool = False
+    contact_impratio: float = 1.0
+    """MuJoCo's friction cones and its ratio of frictional to normal contact impedance
+    (with elliptic cones). The defaults are MuJoCo's, whose friction is soft: a sole loaded
+    with half the body creeps 4.4 mm in 2 s under a sideways force of half its friction
+    limit, and after a long forward step the lunge split the feet 18 cm in 3 s at 0.45-0.5
+    tangential/normal (mu = 0.9). The ``no-creep`` variant (elliptic, 10) holds that sole to
+    0.23 mm."""
     timestep_s: float = 0.001
     armature_kgm2: float = 0.02
     joint_damping_nms: float = 1.0
@@ -40,6 +48,7 @@ VARIANTS: dict[str, HumanoidParams] = {
     "limb-mass-95": HumanoidParams(limb_mass_scale=0.95),
     "limb-mass-90": HumanoidParams(limb_mass_scale=0.90),
     "shank-106": HumanoidParams(length_scale={"shank": 1.06}),
+    "no-creep": HumanoidParams(elliptic_cones=True, contact_impratio=10.0),
 }
 """Named model variants (paper Section VI robustness tests)."""
 
@@ -48,6 +57,7 @@ VARIANT_DOCS: dict[str, str] = {
     "limb-mass-95": "every limb segment 5 % lighter",
     "limb-mass-90": "every limb segment 10 % lighter",
     "shank-106": "shanks 6 % longer",
+    "no-creep": "elliptic friction cones, impratio 10: a loaded sole does not creep inside its cone",
 }
 
 

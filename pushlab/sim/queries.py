@@ -36,11 +36,17 @@ def com_jacobian(model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> 
 
 
 def contact_normal_forces(data: mujoco.MjData, ncon: int) -> np.ndarray:
-    """Normal force [N] of the first ``ncon`` contacts (pyramidal cones: sum of the facets);
-    0 for a contact that is not in the constraint solve (``efc_address`` -1)."""
+    """Normal force [N] of the first ``ncon`` contacts (pyramidal cones: sum of the facets;
+    elliptic cones: the first row of the contact's block); 0 for a contact that is not in
+    the constraint solve (``efc_address`` -1)."""
     con = data.contact
     adr = con.efc_address[:ncon]
     dims = con.dim[:ncon]
+    in_solve = adr >= 0
+    if np.any(data.efc_type[adr[in_solve]] == mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC):
+        out = np.zeros(ncon)
+        out[in_solve] = data.efc_force[adr[in_solve]]
+        return out
     if ncon == 0 or (adr < 0).any():
         out = np.zeros(ncon)
         solved = np.flatnonzero(adr >= 0)
