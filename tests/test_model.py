@@ -50,6 +50,9 @@ def test_masses_sum_to_total_and_size_is_adult(model: mujoco.MjModel) -> None:
     summary = model_summary()
     assert summary["internal_dof"] == 30
     assert summary["segment_mass_sum_kg"] == pytest.approx(summary["total_mass_kg"])
+    assert (summary["friction_cone"], summary["impratio"]) == ("pyramidal", 1.0)
+    assert (model_summary("no-creep")["friction_cone"], model_summary("no-creep")["impratio"]) == (
+        "elliptic", 10.0)
 
 
 def test_feet_are_flat_soles_of_human_size(model: mujoco.MjModel) -> None:

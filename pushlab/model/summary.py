@@ -34,6 +34,8 @@ def model_summary(variant: str = "nominal") -> dict:
         "internal_dof": len(hinges),
         "nq": model.nq, "nv": model.nv, "nu": model.nu,
         "timestep_s": float(model.opt.timestep),
+        "friction_cone": "elliptic" if model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else "pyramidal",
+        "impratio": float(model.opt.impratio),
         "bodies": body_mass,
         "segment_lengths_m": {k: round(v, 4) for k, v in geo.length_m.items()},
         "joints": [
