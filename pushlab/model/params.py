@@ -50,7 +50,8 @@ VARIANTS: dict[str, HumanoidParams] = {
     "shank-106": HumanoidParams(length_scale={"shank": 1.06}),
     "no-creep": HumanoidParams(elliptic_cones=True, contact_impratio=10.0),
 }
-"""Named model variants (paper Section VI robustness tests)."""
+"""Named model variants: the paper's Section VI robustness tests (limb mass, shank length)
+and the ``no-creep`` contact model."""
 
 VARIANT_DOCS: dict[str, str] = {
     "nominal": "de Leva male, 1.77 m, 75 kg",
