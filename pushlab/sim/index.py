@@ -47,6 +47,9 @@ class ModelIndex:
     """Centre of the rear sole's bottom face in the foot frame [m]: the point whose
     horizontal travel is a foot's slide (a foot rolling about an edge barely moves it)."""
     floor_geom: int
+    elliptic_cones: bool
+    """The model's friction cones are elliptic (``HumanoidParams.elliptic_cones``): a
+    contact's normal force is the first row of its constraint block, not a facet sum."""
     foot_geoms: tuple[np.ndarray, np.ndarray]
     foot_body: tuple[int, int]
     pelvis_body: int
@@ -97,6 +100,7 @@ class ModelIndex:
             sole_half_width_m=half_width,
             sole_centre_m=_sole_centre(model),
             floor_geom=model.geom(N.FLOOR).id,
+            elliptic_cones=bool(model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC),
             foot_geoms=(feet[0], feet[1]),
             foot_body=(model.body(N.side_name("left", "foot")).id,
                        model.body(N.side_name("right", "foot")).id),

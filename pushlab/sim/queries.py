@@ -35,17 +35,16 @@ def com_jacobian(model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> 
     return jac
 
 
-def contact_normal_forces(data: mujoco.MjData, ncon: int) -> np.ndarray:
+def contact_normal_forces(data: mujoco.MjData, ncon: int, elliptic: bool = False) -> np.ndarray:
     """Normal force [N] of the first ``ncon`` contacts (pyramidal cones: sum of the facets;
-    elliptic cones: the first row of the contact's block); 0 for a contact that is not in
-    the constraint solve (``efc_address`` -1)."""
+    ``elliptic`` cones: the first row of the contact's block); 0 for a contact that is not
+    in the constraint solve (``efc_address`` -1)."""
     con = data.contact
     adr = con.efc_address[:ncon]
     dims = con.dim[:ncon]
-    in_solve = adr >= 0
-    if np.any(data.efc_type[adr[in_solve]] == mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC):
+    if elliptic:
         out = np.zeros(ncon)
-        out[in_solve] = data.efc_force[adr[in_solve]]
+        out[adr >= 0] = data.efc_force[adr[adr >= 0]]
         return out
     if ncon == 0 or (adr < 0).any():
         out = np.zeros(ncon)
@@ -79,7 +78,7 @@ def ground_contacts(data: mujoco.MjData, ix: ModelIndex) -> tuple[np.ndarray, np
     geoms = con.geom[:ncon]
     on_floor = _floor_mask(geoms, ix)
     return (geoms[on_floor, 1], con.pos[:ncon][on_floor],
-            contact_normal_forces(data, ncon)[on_floor])
+            contact_normal_forces(data, ncon, ix.elliptic_cones)[on_floor])
 
 
 def floor_contact_geoms(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
