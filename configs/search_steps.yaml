@@ -25,6 +25,6 @@ samples:
     theta_s_rad: [-0.8, 0.0, 7]
     theta_l_rad: [-0.3, 0.4, 6]
   - direction_deg: 180
-    impulses_kgms: [18, 25]
+    impulses_kgms: [18, 25, 30]
     theta_s_rad: [-0.9, -0.1, 7]
     theta_l_rad: [0.0, 0.5, 6]

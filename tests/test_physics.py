@@ -16,9 +16,7 @@ from pushlab.control.support import (
     SupportSplit,
     cop_for_force,
     force_for_cop,
-    hull_split,
     regulate_load,
-    sole_corners,
     split_for_cop,
     support_torques,
 )
@@ -124,22 +122,6 @@ def test_support_torques_are_jacobian_transpose_of_the_ground_reaction(model, ix
         reaction = split.share[side] * np.array([*force, ix.total_mass_kg * ix.gravity_mps2])
         expected -= (jac.T @ reaction)[6:]
     assert ours == pytest.approx(expected, abs=2e-4)
-
-
-def test_hull_split_reaches_the_support_polygon(model, ix, settled) -> None:
-    """Inside the two soles' hull the split realises the CoP exactly; outside it the CoP
-    is the nearest hull point (here: straight ahead, on the toe-joint line)."""
-    state = SimState(model, settled, ix)
-    toe = ix.sole_mtp_x_m
-    corners = np.vstack([sole_corners(state, 0, 0.02, toe), sole_corners(state, 1, 0.02, toe)])
-    inside = 0.6 * corners[1] + 0.3 * corners[6] + 0.1 * corners[7]
-    split = hull_split(state, inside, 0.02, toe)
-    assert split.share.sum() == pytest.approx(1.0)
-    assert (split.share >= 0).all()
-    assert split.cop_xy == pytest.approx(inside, abs=1e-9)
-    front_x = corners[:, 0].max()
-    ahead = np.array([front_x + 0.3, float(state.com[1])])
-    assert hull_split(state, ahead, 0.02, toe).cop_xy == pytest.approx([front_x, ahead[1]], abs=1e-3)
 
 
 def test_cop_split_realises_the_cop_and_the_force_inverts(model, ix, settled) -> None:

@@ -59,6 +59,19 @@ def test_the_same_push_beyond_the_in_place_max_fails_in_place() -> None:
     assert not run_trial(TrialSpec("hip", push)).record["recovered"]
 
 
+def test_a_backward_push_beyond_the_in_place_max_is_recovered_with_one_step() -> None:
+    """25 kg m/s backward (the ankle and hip strategies hold 13 kg m/s): a step back that
+    lands behind the capture point stops the CoM, and both feet then hold it
+    (control/contact_qp.py)."""
+    push = PushSpec(180.0, 25.0 / 0.2, 0.2)
+    assert not run_trial(TrialSpec("hip", push)).record["recovered"]
+    sample, grid = search_push(InlineExecutor(), "single-step", "nominal", 180.0, 25.0,
+                               (-0.45, -0.35, -0.25), (0.05, 0.15), refine_rounds=0)
+    assert sample is not None, f"no cell of the grid recovered: {grid.success}"
+    record = run_trial(TrialSpec("single-step", push, options={"controls": sample.controls_rad})).record
+    assert record["recovered"] and record["steps_taken"] == 1
+
+
 def test_mirrored_pushes_step_with_mirrored_feet(searched) -> None:
     sample, _ = searched
     right, left = _trial(sample.controls_rad, -10.0).record, _trial(sample.controls_rad, 10.0).record

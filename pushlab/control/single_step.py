@@ -22,19 +22,18 @@ Controls are looked up from the CoM velocity at reaction start in a
 Departures (each documented at its constant or method): the PCG has a "reach" state
 that keeps the knee bent while the thigh swings forward; during swing the stance hip's
 yaw torque is capped near what a foot on its toes can hold and the rest goes to the
-waist (:func:`pushlab.control.torso.support_hip_torques`); Phase 2 holds the pelvis in
-the world through both hips by load share (IV-B's joint-space PD let the trunk pitch over
-the front foot and carry the CoM past it), servoes both soles level and puts the
-damping CoP anywhere in the two soles' convex hull behind the toe joints
-(:func:`pushlab.control.support.hull_split`); Phase 3 keeps that and moves the CoM to
-the planner's pelvis position with a CoM spring instead of blending joint angles.
+waist (:func:`pushlab.control.torso.support_hip_torques`); with both feet down, Phases
+2 and 3 are solved as inverse dynamics with the feet as contacts
+(:mod:`pushlab.control.contact_qp`): the CoM acceleration of Eq. 1 (and a height hold),
+the pelvis held in the world (IV-B's joint-space PD let the trunk pitch over the front
+foot and carry the CoM past it) and the joint targets as the lowest task, both soles
+servoed level; Phase 3 moves the CoM to the planner's pelvis position with a CoM spring
+instead of blending joint angles. With one foot down (a foot still in the air at
+touchdown, or lifted after it) the CoP goes under that foot by the static mapping.
 
-Measured (README "Stepping"): with the shipped table one step recovers beyond the in-place
-maximum in all five directions, but the recovering cells of a (θs, θl) grid are few and
-small; sideways (a crossover step of the unloaded leg) no cell recovers, and the double
-step's second swing slides the stance foot, so no double-step table ships. Tried and
-removed: an anticipatory load shift before the lift (0.05-0.1 s halved the sideways CoM
-speed at touchdown but cost step time and recovered fewer cells on forward grids).
+Measured: README "Stepping". Tried and removed: an anticipatory load shift before the
+lift (0.05-0.1 s halved the sideways CoM speed at touchdown but cost step time and
+recovered fewer cells on forward grids).
 """
 
 from __future__ import annotations
@@ -45,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from pushlab.control.ankle import StanceController, com_force
+from pushlab.control.contact_qp import WholeBodyGoal, double_support_torques
 from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
 from pushlab.control.planner import upright_pose
 from pushlab.control.stepping import stepping_leg
@@ -52,7 +52,6 @@ from pushlab.control.support import (
     clip_to_sole,
     cop_for_force,
     force_for_cop,
-    hull_split,
     split_for_cop,
     support_torques,
 )
@@ -86,22 +85,26 @@ swing torque to the pelvis (:func:`pushlab.control.torso.stance_hip_torques`); a
 strength kick (250 N*m on a PCG pose change) saturates it and the reaction shoves the
 stance foot along the floor."""
 DAMP_MIN_SHARE = 0.0
-"""Phase 2 may unload either foot (the in-place strategies keep 0.15 on each): the
-damping CoP must reach the front foot's far edge, and a forced share on the trailing
-foot pulls it back toward that foot."""
+"""Phases 2-3 by the static mapping (one foot down, or no QP solution) may unload either
+foot (the in-place strategies keep 0.15 on each): the damping CoP must reach the front
+foot's far edge, and a forced share on the trailing foot pulls it back toward that foot."""
 HOLD_MIN_SHARE = 0.05
 """Each hip takes at least this share of the Phase 2 pelvis hold, so an unloaded hip is
 not left to its stance-pose PD (which drags the trailing foot forward)."""
 DOUBLE_SUPPORT_KP = np.array([1200.0, 1200.0, 300.0])
-"""Phase 2-3 pelvis hold stiffness (roll, pitch, yaw): with both feet down a stiff roll
-hold no longer pushes a lone stance foot outward, and the soft single-support roll let
-the pelvis sag ~25° over the front leg (trunk past the 20° limit). The waist takes no
-yaw then, so it untwists."""
+"""Phase 2-3 pelvis hold stiffness (roll, pitch, yaw) of the static mapping: after
+touchdown a stiff roll hold no longer pushes a lone stance foot outward, and the soft
+single-support roll let the pelvis sag ~25° over the front leg (trunk past the 20°
+limit). The waist takes no yaw then, so it untwists."""
 TRAILING_WIDTH_M = 0.3
 """Double step: the trailing foot lands this far beside the stepping foot (about the
 quiescent stance width, 0.38 m, less the inward drift of the pelvis)."""
 LEVEL_FEET_PHASES = ("damp", "upright")
 """Phases in which both ankles servo their soles level in the world."""
+HEIGHT_OMEGA_RADPS = 3.0
+"""Phases 2-3 with both feet down hold the CoM at its touchdown height with a critically
+damped spring of this natural frequency (the static mapping left the height to the
+joint PD, and the splayed legs sagged)."""
 UPRIGHT_OMEGA_RADPS = 2.0
 """Phase 3 (departure from IV-B, which blends the whole planned pose in joint space): the
 pelvis hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω², kd =
@@ -138,6 +141,7 @@ class SteppingStrategy(StanceController):
         self.controls = (0.0, 0.0)
         self.targets = self.q_desired.copy()
         self.touchdown_s = 0.0
+        self.touchdown_com_z_m = 0.0
         self.upright_start_s = 0.0
         self.upright_from = self.q_desired.copy()
         self.upright_to = self.q_desired.copy()
@@ -210,6 +214,7 @@ class SteppingStrategy(StanceController):
         self._events.append(("touchdown", {"side": self.swing, "step": self.steps_done,
                                            "position_m": state.foot_position(side).tolist()}))
         self.touchdown_s = state.time_s
+        self.touchdown_com_z_m = float(state.com[2])
         self._phase = "damp"
         self.runner = None
         self.yaw = pelvis_yaw(state)
@@ -285,18 +290,30 @@ class SteppingStrategy(StanceController):
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
             f = com_force(state.com, state.com_vel, goal, mass * UPRIGHT_OMEGA_RADPS ** 2,
                           2.0 * mass * UPRIGHT_OMEGA_RADPS)
-        cop = cop_for_force(state, f)
         if all(state.feet_in_contact):
-            split = hull_split(state, cop, STANCE_COP_MARGIN_M, ix.sole_mtp_x_m)
-        else:
-            split = split_for_cop(state, cop, toe_x_m=ix.sole_mtp_x_m - STANCE_COP_MARGIN_M,
-                                  min_share=DAMP_MIN_SHARE)
+            solution = double_support_torques(state, self._whole_body_goal(state, f / mass, kp))
+            if solution is not None:
+                return solution.torque_nm
+        cop = cop_for_force(state, f)
+        split = split_for_cop(state, cop, toe_x_m=ix.sole_mtp_x_m - STANCE_COP_MARGIN_M,
+                              min_share=DAMP_MIN_SHARE)
         tau = tau + support_torques(state, split, force_for_cop(state, split.cop_xy))
         for side, share in zip(N.SIDES, split.share, strict=True):
             tau = _hold_foot_flat(state, tau, side, float(share))
         hold = np.maximum(split.share, HOLD_MIN_SHARE)
         return support_hip_torques(state, tau, (float(hold[0]), float(hold[1])),
                                    self.yaw, self.pelvis_pitch, DOUBLE_SUPPORT_KP, 0.0)
+
+    def _whole_body_goal(self, state: SimState, com_acc_xy_mps2: np.ndarray,
+                         kp: np.ndarray) -> WholeBodyGoal:
+        """Phases 2-3 with both feet down (:mod:`pushlab.control.contact_qp`): the CoM
+        acceleration of Eq. 1 with the height held at touchdown's (a critically damped
+        spring at HEIGHT_OMEGA_RADPS), the pelvis at the step's heading and quiescent
+        pitch, and the posture PD on the joint targets at the kp regained so far (β2)."""
+        w = HEIGHT_OMEGA_RADPS
+        acc_z = w * w * (self.touchdown_com_z_m - state.com[2]) - 2.0 * w * state.com_vel[2]
+        return WholeBodyGoal(np.append(com_acc_xy_mps2, acc_z), self.yaw, self.pelvis_pitch,
+                             self.targets, kp / state.ix.kp)
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
         """PCG pose plus controls, the swing leg servoed in the world (FIELD-NOTES).

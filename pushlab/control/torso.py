@@ -42,7 +42,7 @@ WAIST_YAW_SHARE = 1.0
 """Share of the pelvis yaw demand beyond the hips' cap that the waist rotation takes."""
 
 
-def _rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0) -> np.ndarray:
+def rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0) -> np.ndarray:
     """Rotation vector taking the current orientation to heading ``yaw_rad``, no roll and
     a forward pitch of ``pitch_rad``."""
     yaw_q = np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
@@ -90,7 +90,7 @@ def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, f
     """
     d, ix = state.data, state.ix
     body = ix.pelvis_body
-    err = _rotation_error(d.xquat[body], yaw_rad, pitch_rad)
+    err = rotation_error(d.xquat[body], yaw_rad, pitch_rad)
     omega = d.cvel[body, :3]
     c, s_ = np.cos(yaw_rad), np.sin(yaw_rad)
     to_heading = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]])
