@@ -345,13 +345,17 @@ def recover_mcap(
 @app.command()
 def bench(
     repeats: Annotated[int, typer.Option(min=1, help="Runs of each; the best counts.")] = 3,
+    strategy: Annotated[str, typer.Option(help="Balance strategy of the controlled trial.")] = "stance",
+    impulse: Annotated[float, typer.Option(help="Forward push impulse ΔP [kg m/s].")] = 5.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
     """Controlled vs raw stepping of the same pushed trial, as a ratio in one run."""
     from pushlab.sim.bench import bench as run_bench
 
+    _check_names(strategy)
+    _check_finite("--impulse", impulse, 0.0)
     with err.status("benchmarking"):
-        result = run_bench(repeats)
+        result = run_bench(repeats, impulse, strategy)
     if as_json:
         _emit_json(result)
     else:

@@ -65,3 +65,8 @@ def test_bench_reports_a_ratio_from_one_run() -> None:
     assert set(result) >= {"raw_steps_per_s", "controlled_steps_per_s", "ratio"}
     assert 0 < result["ratio"] < 1.5
     assert result["replay_max_qpos_error"] < 1e-9
+
+
+def test_bench_refuses_an_unknown_strategy() -> None:
+    out = _run("bench", "--strategy", "flail")
+    assert out.returncode == 2 and "flail" in out.stderr and "Traceback" not in out.stderr

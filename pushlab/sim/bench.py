@@ -1,9 +1,9 @@
 """Controller overhead, measured as a ratio in one run (DESIGN.md "How we test").
 
-The same stance-controlled pushed trial is stepped twice: once through the full trial loop
-(push, controller, recording), and once as raw ``mj_step`` replaying that trial's
-recorded torques and push wrench from the same initial state, so the trajectory and the
-contacts are the same and only the controller's cost differs.
+The same controlled pushed trial (the stance strategy by default) is stepped twice: once
+through the full trial loop (push, controller, recording), and once as raw ``mj_step``
+replaying that trial's recorded torques and push wrench from the same initial state, so
+the trajectory and the contacts are the same and only the controller's cost differs.
 """
 
 from __future__ import annotations
@@ -37,13 +37,14 @@ def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[floa
     return time.perf_counter() - t0, data.qpos.copy()
 
 
-def bench(repeats: int = 3, impulse_kgms: float = 5.0) -> dict:
-    """Steps per second of controlled vs raw stepping, best of ``repeats`` each.
+def bench(repeats: int = 3, impulse_kgms: float = 5.0, strategy: str = "stance") -> dict:
+    """Steps per second of controlled vs raw stepping, best of ``repeats`` each, for a
+    forward push of ``impulse_kgms`` under ``strategy``.
 
     ``replay_max_qpos_error`` checks that the replay followed the controlled trajectory:
     the raw run over all but the last recorded step must land on the last recorded qpos.
     """
-    spec = TrialSpec("stance", PushSpec(0.0, impulse_kgms / 0.2))
+    spec = TrialSpec(strategy, PushSpec(0.0, impulse_kgms / 0.2))
     settled_state(spec.variant)
     controlled, raw = [], []
     for _ in range(repeats):
@@ -54,6 +55,8 @@ def bench(repeats: int = 3, impulse_kgms: float = 5.0) -> dict:
         raw.append(dt_raw * ep.n_steps / (ep.n_steps - 1))
     ctrl_sps, raw_sps = ep.n_steps / min(controlled), ep.n_steps / min(raw)
     return {
+        "strategy": strategy,
+        "impulse_kgms": impulse_kgms,
         "steps": ep.n_steps,
         "raw_steps_per_s": round(raw_sps, 1),
         "controlled_steps_per_s": round(ctrl_sps, 1),
