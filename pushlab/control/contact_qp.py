@@ -15,7 +15,8 @@ the feet as contacts (the standard whole-body formulation of legged robotics):
                 λ_f in each sole's wrench cone        (unilateral, friction, CoP, torsion)
 
 with a_c the CoM acceleration (Eq. 1 divided by M, plus a height spring), α_p a PD on the
-pelvis orientation, a_q a PD on the strategy's joint targets (the posture, lowest
+pelvis orientation (the J̇ q̇ terms of these two tasks are left out: small at the speeds
+of Phases 2-3, and the PDs absorb them), a_q a PD on the strategy's joint targets (the posture, lowest
 weight), λ_f = (force, torque) of foot f about the point under its ankle. The torques are
 then τ = M_j q̈ + h_j - J_j^T λ. The CoM task is met as far as the contact constraints
 allow; what they do not allow is given up, not pushed into a foot that would roll or lift.
@@ -60,6 +61,10 @@ SOLE_MARGIN_M = 0.02
 """Each foot's CoP is kept this far inside its rear sole (heel to toe joint, edges)."""
 NU_WRENCH = 6
 """Force and torque per foot."""
+CONE_ROWS = 11
+"""Inequality rows per foot (:func:`_wrench_cone`), the first its normal force's."""
+DAQP_EQUALITY = 5
+"""daqp's constraint sense for an equality row."""
 
 
 @dataclass(frozen=True)
@@ -139,7 +144,7 @@ def _wrench_cone(state: SimState, n_var: int, offset: int) -> tuple[np.ndarray, 
                  -ty - heel * fz, toe * fz + ty, half * fz - tx, half * fz + tx,
                  TORSION_M * fz - tz, TORSION_M * fz + tz]
     lower = np.zeros(len(rows))
-    lower[0] = lower[11] = MIN_NORMAL_FORCE_N
+    lower[::CONE_ROWS] = MIN_NORMAL_FORCE_N
     return np.array(rows), lower
 
 
@@ -158,7 +163,6 @@ def double_support_torques(state: SimState, goal: WholeBodyGoal) -> ContactSolut
     linear = np.zeros(n_var)
 
     def task(jac: np.ndarray, target: np.ndarray, weight: float) -> None:
-        nonlocal hessian, linear
         hessian[:nv, :nv] += weight * jac.T @ jac
         linear[:nv] -= weight * jac.T @ target
 
@@ -187,7 +191,8 @@ def double_support_torques(state: SimState, goal: WholeBodyGoal) -> ContactSolut
     a = np.vstack([eq, cone])
     upper = np.concatenate([eq_rhs, np.full(len(cone_lo), np.inf)])
     lower = np.concatenate([eq_rhs, cone_lo])
-    sense = np.concatenate([np.full(len(eq_rhs), 5), np.zeros(len(cone_lo))]).astype(np.int32)
+    sense = np.concatenate([np.full(len(eq_rhs), DAQP_EQUALITY),
+                            np.zeros(len(cone_lo))]).astype(np.int32)
     x, _, flag, _ = daqp.solve(hessian, linear, a, upper, lower, sense)
     if flag != 1:
         return None
