@@ -16,9 +16,9 @@ the feet as contacts (the standard whole-body formulation of legged robotics):
 
 with a_c the CoM acceleration (Eq. 1 divided by M, plus a height spring), α_p a PD on the
 pelvis orientation (the J̇ q̇ terms of these two tasks are left out: small at the speeds
-of Phases 2-3, and the PDs absorb them), a_q a PD on the strategy's joint targets (the posture, lowest
-weight), λ_f = (force, torque) of foot f about the point under its ankle. The torques are
-then τ = M_j q̈ + h_j - J_j^T λ. The CoM task is met as far as the contact constraints
+of Phases 2-3, and the PDs absorb them), a_q a PD on the strategy's joint targets (the
+posture, lowest weight), λ_f = (force, torque) of foot f about the point under its
+ankle. The torques are then τ = M_j q̈ + h_j - J_j^T λ. The CoM task is met as far as the contact constraints
 allow; what they do not allow is given up, not pushed into a foot that would roll or lift.
 """
 
