@@ -18,8 +18,9 @@ with a_c the CoM acceleration (Eq. 1 divided by M, plus a height spring), α_p a
 pelvis orientation (the J̇ q̇ terms of these two tasks are left out: small at the speeds
 of Phases 2-3, and the PDs absorb them), a_q a PD on the strategy's joint targets (the
 posture, lowest weight), λ_f = (force, torque) of foot f about the point under its
-ankle. The torques are then τ = M_j q̈ + h_j - J_j^T λ. The CoM task is met as far as the contact constraints
-allow; what they do not allow is given up, not pushed into a foot that would roll or lift.
+ankle. The torques are then τ = M_j q̈ + h_j - J_j^T λ. The CoM task is met as far as
+the contact constraints allow; what they do not allow is given up, not pushed into a foot
+that would roll or lift.
 """
 
 from __future__ import annotations
@@ -98,7 +99,7 @@ class ContactSolution:
 
 def foot_points_m(state: SimState) -> np.ndarray:
     """(2, 3) the floor points under the ankles, about which the foot wrenches are taken."""
-    points = state.data.xpos[list(state.ix.foot_body)].copy()
+    points = np.array([state.foot_position(side) for side in (0, 1)])
     points[:, 2] = 0.0
     return points
 
