@@ -507,3 +507,6 @@ def main() -> None:
         if message:
             sys.stderr.write(f"error: {message}\n")
         sys.exit(e.exit_code)
+    except FileNotFoundError as e:  # an input the command needs is missing, e.g. a control table
+        sys.stderr.write(f"error: {e}\n")
+        sys.exit(2)

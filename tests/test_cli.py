@@ -67,6 +67,15 @@ def test_bench_reports_a_ratio_from_one_run() -> None:
     assert result["replay_max_qpos_error"] < 1e-9
 
 
+def test_a_missing_control_table_exits_2_naming_it() -> None:
+    """double-step ships no table: the trial is refused in one line, not a traceback."""
+    out = _run("trial", "--strategy", "double-step", "--impulse", "30")
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert "double-step.json" in lines[-1] and "search-steps" in lines[-1]
+    assert "Traceback" not in out.stderr and out.stdout == ""
+
+
 def test_bench_refuses_an_unknown_strategy() -> None:
     out = _run("bench", "--strategy", "flail")
     assert out.returncode == 2 and "flail" in out.stderr and "Traceback" not in out.stderr
