@@ -1,24 +1,30 @@
-# Offline step-control search for the double-step strategy (paper IV): the controls of
-# the first step; the second brings the trailing foot next to the stepping foot.
+# Offline step-control search for the double-step strategy (paper IV-A, V): the controls
+# c = (theta_s, theta_l) [rad] of the first step; the second brings the trailing foot next
+# to the stepping foot (pushlab/control/trailing_step.py) and is not searched.
 # `pushlab search-steps configs/search_steps_double.yaml --out policies/double-step.json`.
-# The grids are centred on where the single-step search found its cells.
+# The same sample pushes as configs/search_steps.yaml, on 5 x 5 grids around the cells the
+# single-step search found; one refinement round at half the spacing follows.
 strategy: double-step
 variant: nominal
 refine_rounds: 1
 samples:
   - direction_deg: 0
-    impulses_kgms: [35, 50]
-    theta_s_rad: [0.2, 0.6, 5]
-    theta_l_rad: [0.1, 0.5, 5]
+    impulses_kgms: [30, 40, 50]
+    theta_s_rad: [0.1, 0.5, 5]
+    theta_l_rad: [-0.1, 0.3, 5]
   - direction_deg: -45
-    impulses_kgms: [35]
-    theta_s_rad: [0.0, 0.4, 5]
-    theta_l_rad: [0.0, 0.4, 5]
+    impulses_kgms: [30, 40]
+    theta_s_rad: [0.1, 0.5, 5]
+    theta_l_rad: [-0.1, 0.3, 5]
+  - direction_deg: -90
+    impulses_kgms: [25, 35]
+    theta_s_rad: [-0.2, 0.2, 5]
+    theta_l_rad: [0.05, 0.45, 5]
   - direction_deg: -135
-    impulses_kgms: [22]
-    theta_s_rad: [-0.4, 0.0, 5]
-    theta_l_rad: [0.1, 0.5, 5]
+    impulses_kgms: [20, 30]
+    theta_s_rad: [-0.6, -0.2, 5]
+    theta_l_rad: [-0.1, 0.3, 5]
   - direction_deg: 180
-    impulses_kgms: [20]
-    theta_s_rad: [-0.4, 0.0, 5]
-    theta_l_rad: [0.0, 0.4, 5]
+    impulses_kgms: [18, 25, 30]
+    theta_s_rad: [-0.8, -0.2, 5]
+    theta_l_rad: [-0.1, 0.3, 5]

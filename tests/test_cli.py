@@ -67,13 +67,21 @@ def test_bench_reports_a_ratio_from_one_run() -> None:
     assert result["replay_max_qpos_error"] < 1e-9
 
 
-def test_a_missing_control_table_exits_2_naming_it() -> None:
-    """double-step ships no table: the trial is refused in one line, not a traceback."""
-    out = _run("trial", "--strategy", "double-step", "--impulse", "30")
-    assert out.returncode == 2
-    lines = out.stderr.strip().splitlines()
-    assert "double-step.json" in lines[-1] and "search-steps" in lines[-1]
-    assert "Traceback" not in out.stderr and out.stdout == ""
+def test_a_missing_control_table_exits_2_naming_it(tmp_path, monkeypatch, capsys) -> None:
+    """A stepping strategy whose shipped table is gone (here: an empty policies directory)
+    is refused in one line, not a traceback."""
+    from pushlab import cli
+    from pushlab.control import single_step
+
+    monkeypatch.setattr(single_step, "POLICY_DIR", tmp_path)
+    monkeypatch.setattr(sys, "argv", ["pushlab", "trial", "--strategy", "double-step", "--impulse", "30"])
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main()
+    assert exit_info.value.code == 2
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert len(lines) == 1 and "double-step.json" in lines[0] and "search-steps" in lines[0]
+    assert out.out == ""
 
 
 def test_bench_refuses_an_unknown_strategy() -> None:

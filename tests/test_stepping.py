@@ -46,6 +46,31 @@ def test_found_controls_recover_with_one_step_in_record_and_log(searched, tmp_pa
     assert sample.com_vel_mps == pytest.approx(tuple(result.record["com_vel_at_push_end_mps"]))
 
 
+def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched, tmp_path: Path) -> None:
+    """The first step's controls, then the second step (IV intro): the trailing foot lifts
+    only with the CoM over the front foot and lands beside it; two steps in the record
+    and in the logged contacts."""
+    sample, _ = searched
+    push = PushSpec(0.0, FORWARD_KGMS / 0.2, 0.2)
+    result = run_trial(TrialSpec("double-step", push, options={"controls": sample.controls_rad}))
+    record = result.record
+    assert record["recovered"] and record["steps_taken"] == 2
+    first, second = record["touchdowns"]
+    assert first["side"] == record["stepping_foot"] and second["side"] != first["side"]
+    front, beside = np.array(first["position_m"]), np.array(second["position_m"])
+    assert abs(beside[0] - front[0]) < 0.1 and 0.2 < abs(beside[1] - front[1]) < 0.45
+    logged = classify(trace_from_mcap(write_mcap(tmp_path / "double.mcap", result)))
+    assert logged.recovered and logged.steps_taken == 2
+    episode = result.episode
+    shift_s = next(t for t, name, _ in episode.events if name == "shift")
+    lift = episode.phases.index(f"swing-{second['side']}")
+    lift_step = int(np.argmax(episode.phase_id == lift))
+    assert episode.time_s[lift_step] > shift_s
+    front_side = 0 if first["side"] == "left" else 1
+    sole = episode.sole_pos_m[lift_step, front_side, :2]
+    assert np.linalg.norm(episode.com_m[lift_step, :2] - sole) < 0.08
+
+
 def test_the_searched_table_serves_its_own_push(searched, tmp_path: Path) -> None:
     sample, _ = searched
     path = ControlTable("single-step", "nominal", [sample]).save(tmp_path / "t.json")

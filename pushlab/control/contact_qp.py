@@ -42,6 +42,8 @@ POSTURE_WEIGHT = 1.0
 """Weight of the joint posture task (it only fills the null space of the others)."""
 WRENCH_WEIGHT = 1e-5
 """Weight on the contact wrenches: among equal solutions, the gentlest push."""
+UNLOAD_WEIGHT = 1e-3
+"""Weight on the normal force of a foot being unloaded (``WholeBodyGoal.unload_foot``)."""
 REGULARISATION = 1e-6
 """Added to the whole Hessian so it is positive definite."""
 PELVIS_OMEGA_RADPS = 10.0
@@ -82,6 +84,10 @@ class WholeBodyGoal:
     posture_gain: np.ndarray
     """Per joint, in [0, 1]: scales the posture PD (at 0 the task only asks the joint not
     to accelerate, and the other tasks move it)."""
+    unload_foot: int | None = None
+    """A foot (0 left, 1 right) whose normal force is pressed toward MIN_NORMAL_FORCE_N
+    (UNLOAD_WEIGHT), e.g. before it lifts; otherwise the wrench weight, which prefers
+    equal loads, leaves it a share even with the CoM over the other foot."""
 
 
 @dataclass(frozen=True)
@@ -181,6 +187,9 @@ def double_support_torques(state: SimState, goal: WholeBodyGoal) -> ContactSolut
     hessian[joints, joints] += POSTURE_WEIGHT
     linear[joints] -= POSTURE_WEIGHT * posture_acc
     hessian[nv:, nv:] += WRENCH_WEIGHT * np.eye(nl)
+    if goal.unload_foot is not None:
+        normal = nv + NU_WRENCH * goal.unload_foot + 2
+        hessian[normal, normal] += UNLOAD_WEIGHT
 
     root = slice(0, ix.dof_slice.start)
     eq = np.zeros((ix.dof_slice.start + nl, n_var))

@@ -8,12 +8,13 @@ clipped to the stance sole). Phase 2, on touchdown: the swing hip and knee kp dr
 zero and regain linearly over β2 = 0.5 s, and the CoM velocity is damped (Eq. 1 with the
 damping term only). Phase 3, once the CoM is slower than γ = 0.15 m/s: the kinematic
 planner's upright pose over the current feet (straight knees) is reached over β3 = 0.5 s.
-Double step: once Phase 2 has slowed the CoM below γ, the trailing foot is brought
-next to the stepping foot by a second pass of the graph (its own touchdown starts a
-second Phase 2), then Phase 3; the paper's IV intro ("brings the trailing foot next to
-the stepping foot when returning to the upright posture") read as after the momentum
-is gone. A second swing straight after the first touchdown left the body on one foot
-at 0.8 m/s and failed in every cell.
+Double step: once Phase 2 has slowed the CoM below γ, the CoM is shifted over the front
+foot and the trailing foot is brought next to it by the trailing graph
+(``configs/pcg/trailing_step.yaml``, :mod:`pushlab.control.trailing_step`); its touchdown
+starts a second Phase 2, then Phase 3. The paper's IV intro ("brings the trailing foot
+next to the stepping foot when returning to the upright posture") read as after the
+momentum is gone: a second swing straight after the first touchdown left the body on
+one foot at 0.8 m/s and failed in every cell.
 
 Controls are looked up from the CoM velocity at reaction start in a
 :class:`~pushlab.search.controls.ControlTable` (``table``) or given explicitly
@@ -29,7 +30,10 @@ the pelvis held in the world (IV-B's joint-space PD let the trunk pitch over the
 foot and carry the CoM past it) and the joint targets as the lowest task, both soles
 servoed level; Phase 3 moves the CoM to the planner's pelvis position with a CoM spring
 instead of blending joint angles. With one foot down (a foot still in the air at
-touchdown, or lifted after it) the CoP goes under that foot by the static mapping.
+touchdown, or lifted after it) the CoP goes under that foot by the static mapping, except
+in the double step's shift and after its trailing step: there the QP holds both feet
+whatever the contact sensor says (a lightly loaded foot flickers out of contact, and the
+static mapping then left it unloaded to be dragged or lifted).
 
 Measured: README "Stepping". Tried and removed: an anticipatory load shift before the
 lift (0.05-0.1 s halved the sideways CoM speed at touchdown but cost step time and
@@ -43,6 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pushlab.control import trailing_step as trailing
 from pushlab.control.ankle import StanceController, com_force
 from pushlab.control.contact_qp import WholeBodyGoal, double_support_torques
 from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
@@ -96,10 +101,7 @@ DOUBLE_SUPPORT_KP = np.array([1200.0, 1200.0, 300.0])
 touchdown a stiff roll hold no longer pushes a lone stance foot outward, and the soft
 single-support roll let the pelvis sag ~25° over the front leg (trunk past the 20°
 limit). The waist takes no yaw then, so it untwists."""
-TRAILING_WIDTH_M = 0.3
-"""Double step: the trailing foot lands this far beside the stepping foot (about the
-quiescent stance width, 0.38 m, less the inward drift of the pelvis)."""
-LEVEL_FEET_PHASES = ("damp", "upright")
+LEVEL_FEET_PHASES = ("damp", "shift", "upright")
 """Phases in which both ankles servo their soles level in the world."""
 HEIGHT_OMEGA_RADPS = 3.0
 """Phases 2-3 with both feet down hold the CoM at its touchdown height with a critically
@@ -112,6 +114,8 @@ pelvis hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω
 (moving goal, over β3); the joint targets stay where Phase 2 left them. Blending the
 planned angles instead straightened the front knee and drove the CoM back at 0.4 m/s
 with nothing to stop it, unloading and dragging the trailing foot."""
+TRAILING_PCG = "trailing_step"
+"""The double step's second pass: ``configs/pcg/<name>.yaml``."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
 POLICY_DIR = Path(__file__).resolve().parents[2] / "policies"
 """Shipped control tables: ``policies/<strategy>.json`` (made by ``pushlab search-steps``)."""
@@ -128,6 +132,8 @@ class SteppingStrategy(StanceController):
                  params: HumanoidParams | None = None) -> None:
         super().__init__(q_stance)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
+        self.trailing_graph = PoseControlGraph.load(PCG_DIR / f"{TRAILING_PCG}.yaml")
+        self.trailing_lift_s = float(self.trailing_graph.states[self.trailing_graph.start].until["time_s"])
         if (controls is None) == (table is None):
             raise ValueError("a stepping strategy needs exactly one of controls=(θs, θl) or table=PATH")
         self.fixed_controls = controls
@@ -143,11 +149,13 @@ class SteppingStrategy(StanceController):
         self.touchdown_s = 0.0
         self.touchdown_com_z_m = 0.0
         self.upright_start_s = 0.0
+        self.swing_base = self.q_desired.copy()
         self.upright_from = self.q_desired.copy()
         self.upright_to = self.q_desired.copy()
         self.com_from = np.zeros(2)
         self.com_to = np.zeros(2)
         self.steps_done = 0
+        self.foot_path: trailing.FootPath | None = None
         self.airborne = False
         self.yaw = 0.0
         self.pelvis_pitch = 0.0
@@ -177,8 +185,16 @@ class SteppingStrategy(StanceController):
         return float(theta_s), float(theta_l)
 
     def _start_swing(self, state: SimState) -> None:
-        self.runner = PcgRunner(self.graph)
+        self.runner = PcgRunner(self.graph if self.steps_done == 0 else self.trailing_graph)
         self.runner.start(state.time_s)
+        self.swing_base = self.q_desired.copy()
+        if self.steps_done > 0:
+            side = N.SIDES.index(self.swing)
+            held = state.ix.leg_side != side
+            self.swing_base[held] = state.q[held]
+            self.foot_path = trailing.FootPath(state.foot_position(side).copy(),
+                                               trailing.trailing_aim(state, 1 - side, self.yaw),
+                                               state.time_s, self.trailing_lift_s)
         self.airborne = False
         self._phase = f"swing-{self.swing}"
         idx = state.ix.joint_index
@@ -201,12 +217,25 @@ class SteppingStrategy(StanceController):
             return
         if self._phase == "damp" and speed < GAMMA_MPS:
             if self.steps_done < self.steps:
-                self.swing = "left" if self.swing == "right" else "right"
-                self.controls = self._trailing_controls(state)
-                self.yaw = pelvis_yaw(state)
-                self._start_swing(state)
+                self._start_shift(state)
                 return
             self._start_upright(state)
+        if self._phase == "shift" and trailing.ready_to_lift(state, self._front()):
+            self.swing = "left" if self.swing == "right" else "right"
+            self.yaw = pelvis_yaw(state)
+            self._start_swing(state)
+
+    def _start_shift(self, state: SimState) -> None:
+        """Double step: carry the CoM over the front foot (:mod:`trailing_step`)."""
+        self.com_from = state.com[:2].copy()
+        self.com_to = trailing.shift_goal_xy(state, self._front())
+        self.upright_start_s = state.time_s
+        self._phase = "shift"
+        self._events.append(("shift", {}))
+
+    def _front(self) -> int:
+        """The foot that stepped last (0 left, 1 right)."""
+        return N.SIDES.index(self.swing)
 
     def _touchdown(self, state: SimState) -> None:
         side = 0 if self.swing == "left" else 1
@@ -218,28 +247,11 @@ class SteppingStrategy(StanceController):
         self._phase = "damp"
         self.runner = None
         self.yaw = pelvis_yaw(state)
-        legs = [state.ix.joint_index(N.side_name(side, j)) for side in N.SIDES
-                for j in ("knee", "ankle_flex", "ankle_inv")]
+        held = ("knee", "ankle_flex", "ankle_inv")
+        if self.steps_done > 1:
+            held += ("hip_flex", "hip_abd", "hip_rot")
+        legs = [state.ix.joint_index(N.side_name(side, j)) for side in N.SIDES for j in held]
         self.targets[legs] = state.q[legs]
-
-    def _trailing_controls(self, state: SimState) -> tuple[float, float]:
-        """Double step: aim the trailing foot next to the stepping foot (no extra search):
-        level with the front ankle along the heading and the quiescent stance width
-        beside it. (θs, θl) tilt the thigh from the swing hip toward that point; the
-        PCG's "place" pose is taken off, as the controls add to it."""
-        ix = state.ix
-        front = state.foot_position(0 if self.swing == "right" else 1)
-        hip = state.data.xanchor[ix.joint_index(N.side_name(self.swing, "hip_flex")) + ix.joint_slice.start]
-        heading = np.array([np.cos(self.yaw), np.sin(self.yaw)])
-        left = np.array([-heading[1], heading[0]])
-        outward = left if self.swing == "left" else -left
-        target = front[:2] + outward * TRAILING_WIDTH_M
-        rel = target - hip[:2]
-        height = float(hip[2] - front[2])
-        place = self.graph.states["place"].pose
-        theta_s = float(np.arctan2(rel @ heading, height)) - place.get("swing_hip_flex", 0.0)
-        theta_l = float(np.arctan2(rel @ outward, height)) - place.get("swing_hip_abd", 0.0)
-        return theta_s, theta_l
 
     def _start_upright(self, state: SimState) -> None:
         ankles = np.array([state.foot_position(0), state.foot_position(1)])
@@ -267,7 +279,10 @@ class SteppingStrategy(StanceController):
         elif self._phase == "upright":
             frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
             self.targets = (1 - frac) * self.upright_from + frac * self.upright_to
-        if self._phase in ("damp", "upright"):
+        elif self._phase == "shift":
+            legs = ix.leg_side >= 0
+            self.targets[legs] = state.q[legs]
+        if self._phase in ("damp", "shift", "upright"):
             ramp = min(1.0, (state.time_s - self.touchdown_s) / BETA2_S)
             kp[self._gain_joints] *= ramp
         if self._phase in LEVEL_FEET_PHASES:
@@ -276,21 +291,30 @@ class SteppingStrategy(StanceController):
         if self._phase.startswith("swing"):
             stance_only = (self.swing == "right", self.swing == "left")
             stance = "left" if self.swing == "right" else "right"
-            cop = clip_to_sole(state, N.SIDES.index(stance), state.com[:2],
+            cop = clip_to_sole(state, N.SIDES.index(stance), self._stance_cop(state),
                                STANCE_COP_MARGIN_M, state.ix.sole_mtp_x_m)
             split = split_for_cop(state, cop, feet_down=stance_only)
             tau = tau + support_torques(state, split, np.zeros(2))
+            if self.foot_path is not None:
+                hip = self._gain_joints[:3]
+                tau[hip] = (trailing.foot_path_torques(state, N.SIDES.index(self.swing), self.foot_path, hip)
+                            - ix.kd[hip] * state.qdot[hip])
             tau[self._gain_joints] = np.clip(tau[self._gain_joints], -SWING_TORQUE_NM, SWING_TORQUE_NM)
             tau = _hold_foot_flat(state, tau, stance)
-            return stance_hip_torques(state, tau, stance, self.yaw, self.pelvis_pitch)
+            if self.steps_done == 0:
+                return stance_hip_torques(state, tau, stance, self.yaw, self.pelvis_pitch)
+            shares = (1.0, 0.0) if stance == "left" else (0.0, 1.0)
+            return support_hip_torques(state, tau, shares, self.yaw, self.pelvis_pitch,
+                                       DOUBLE_SUPPORT_KP)
         mass = ix.total_mass_kg
         f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
-        if self._phase == "upright":
-            frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
+        if self._phase in ("upright", "shift"):
+            duration = BETA3_S if self._phase == "upright" else trailing.SHIFT_S
+            frac = min(1.0, (state.time_s - self.upright_start_s) / duration)
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
-            f = com_force(state.com, state.com_vel, goal, mass * UPRIGHT_OMEGA_RADPS ** 2,
-                          2.0 * mass * UPRIGHT_OMEGA_RADPS)
-        if all(state.feet_in_contact):
+            w = UPRIGHT_OMEGA_RADPS if self._phase == "upright" else trailing.SHIFT_OMEGA_RADPS
+            f = com_force(state.com, state.com_vel, goal, mass * w ** 2, 2.0 * mass * w)
+        if all(state.feet_in_contact) or self.steps_done > 1 or self._phase == "shift":
             solution = double_support_torques(state, self._whole_body_goal(state, f / mass, kp))
             if solution is not None:
                 return solution.torque_nm
@@ -304,6 +328,17 @@ class SteppingStrategy(StanceController):
         return support_hip_torques(state, tau, (float(hold[0]), float(hold[1])),
                                    self.yaw, self.pelvis_pitch, DOUBLE_SUPPORT_KP, 0.0)
 
+    def _stance_cop(self, state: SimState) -> np.ndarray:
+        """The CoP of the swing phase: under the CoM for the first step (the body is to
+        fall onto the swing foot); for the trailing step the ankle strategy's Eq. 1 on the
+        stance foot, holding the CoM where the shift put it."""
+        if self.steps_done == 0:
+            return state.com[:2]
+        mass = state.ix.total_mass_kg
+        w = trailing.STANCE_OMEGA_RADPS
+        return cop_for_force(state, com_force(state.com, state.com_vel, np.append(self.com_to, 0.0),
+                                              mass * w * w, 2.0 * mass * w))
+
     def _whole_body_goal(self, state: SimState, com_acc_xy_mps2: np.ndarray,
                          kp: np.ndarray) -> WholeBodyGoal:
         """Phases 2-3 with both feet down (:mod:`pushlab.control.contact_qp`): the CoM
@@ -312,8 +347,12 @@ class SteppingStrategy(StanceController):
         pitch, and the posture PD on the joint targets at the kp regained so far (β2)."""
         w = HEIGHT_OMEGA_RADPS
         acc_z = w * w * (self.touchdown_com_z_m - state.com[2]) - 2.0 * w * state.com_vel[2]
+        unload = None
+        if self._phase == "shift":
+            unload = 1 - self._front()
+            acc_z = -2.0 * w * state.com_vel[2]
         return WholeBodyGoal(np.append(com_acc_xy_mps2, acc_z), self.yaw, self.pelvis_pitch,
-                             self.targets, kp / state.ix.kp)
+                             self.targets, kp / state.ix.kp, unload)
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
         """PCG pose plus controls, the swing leg servoed in the world (FIELD-NOTES).
@@ -324,7 +363,7 @@ class SteppingStrategy(StanceController):
         sole's pitch from level (0 keeps it level) and its inversion keeps it level.
         The foot then lands where c points whatever the pelvis does, and flat.
         """
-        targets = self.q_desired.copy()
+        targets = self.swing_base.copy()
         bound = bind_pose(pose, self.swing)
         theta_s, theta_l = self.controls
         for name, value in bound.items():
