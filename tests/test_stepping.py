@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pushlab.campaign.executor import InlineExecutor
+from pushlab.control import trailing_step as trailing
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
@@ -58,7 +59,9 @@ def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched,
     first, second = record["touchdowns"]
     assert first["side"] == record["stepping_foot"] and second["side"] != first["side"]
     front, beside = np.array(first["position_m"]), np.array(second["position_m"])
-    assert abs(beside[0] - front[0]) < 0.1 and 0.2 < abs(beside[1] - front[1]) < 0.45
+    behind_m = front[0] - beside[0]
+    assert -trailing.AIM_AHEAD_M - 0.05 < behind_m < trailing.AIM_BACK_M + 0.05
+    assert 0.2 < abs(beside[1] - front[1]) < 0.45
     logged = classify(trace_from_mcap(write_mcap(tmp_path / "double.mcap", result)))
     assert logged.recovered and logged.steps_taken == 2
     episode = result.episode

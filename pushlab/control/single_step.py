@@ -262,6 +262,10 @@ class SteppingStrategy(StanceController):
         self.upright_to = self.upright_from.copy()
         self.com_from = state.com[:2].copy()
         self.com_to = pose.pelvis_pos_m[:2].copy()
+        if self.steps_done > 1:
+            # feet side by side: the planner's pelvis, over the ankles, is only 3 cm inside
+            # the QP's rear CoP limit; the CoM goes between the soles' middles instead
+            self.com_to = 0.5 * (trailing.shift_goal_xy(state, 0) + trailing.shift_goal_xy(state, 1))
         self.upright_start_s = state.time_s
         self._phase = "upright"
         self._events.append(("upright", {}))

@@ -9,8 +9,9 @@ stopped the CoM (:mod:`pushlab.control.single_step`). The mechanics of that step
   the trailing foot lifts once the CoM is over that sole and the foot is light
   (:func:`ready_to_lift`). Lifting it with the CoM between the feet tipped the body onto it.
 - The swing: departure from IV-A's joint-space PCG poses, for this step only. The ankle
-  follows a path (:class:`FootPath`) to the aim beside the front foot
-  (:func:`trailing_aim`), through a Cartesian PD on the hip's three joints
+  follows a path (:class:`FootPath`) to the aim beside the front foot, placed so that
+  the two soles straddle the CoM (:func:`trailing_aim`), through a Cartesian PD on the
+  hip's three joints
   (:func:`foot_path_torques`); the knee follows the PCG's poses (``configs/pcg/
   trailing_step.yaml``; a Jacobian through a straight knee is singular). After the shift
   the pelvis is over the front foot and the aim lies about 0.2 m out from the trailing
@@ -31,6 +32,12 @@ from pushlab.sim.state import SimState
 WIDTH_M = 0.3
 """The trailing ankle lands this far beside the front one (about the quiescent stance
 width, 0.38 m, less the inward drift of the pelvis)."""
+AIM_BACK_M = 0.15
+AIM_AHEAD_M = 0.05
+"""Bounds on the trailing foot's aim behind / ahead of level with the front foot. Level,
+the CoM (which sits near the front sole's middle after the shift and drifts back a few cm
+in the swing) ended at the heels of the side-by-side feet, and Phase 3 could not bring
+it forward."""
 SHIFT_S = 0.3
 """The shift's CoM goal moves from where Phase 2 stopped it to the middle of the front
 foot's rear sole over this time."""
@@ -40,11 +47,12 @@ RELEASE_SHARE = 0.1
 """The trailing foot lifts once its measured load is below this share of the weight."""
 RELEASE_MARGIN_M = 0.02
 """... and only with the CoM this far inside the front foot's rear sole."""
-CLEARANCE_M = 0.08
-"""The trailing ankle's path rises this high above the straight line to the aim."""
-LIFT_FRACTION = 0.2
+CLEARANCE_M = 0.11
+"""The trailing ankle's path rises this high above the straight line to the aim (at 8 cm
+the toes of a foot lifted from a long lunge scuffed the floor)."""
+LIFT_FRACTION = 0.3
 """The path only rises for this fraction of its time before it moves toward the aim (a
-foot that moves at once scuffs the floor)."""
+foot that moves at once scuffs the floor; at 0.2 it still did from a long lunge)."""
 DESCENT_FRACTION = 0.4
 """The path comes down over this last fraction of its time, reaching the aim's height at
 rest (a foot still descending at 1 m/s bounced off the floor)."""
@@ -81,12 +89,16 @@ def ready_to_lift(state: SimState, front: int) -> bool:
 
 
 def trailing_aim(state: SimState, front: int, heading_rad: float) -> np.ndarray:
-    """Where the trailing ankle goes (no search): level with the front ankle along the
-    heading, WIDTH_M beside it on the trailing foot's side, at its height."""
+    """Where the trailing ankle goes (no search): WIDTH_M beside the front ankle on the
+    trailing foot's side, at its height, and along the heading where the two rear soles'
+    middles straddle the CoM (within AIM_BACK_M behind and AIM_AHEAD_M ahead of level)."""
     ankle = state.foot_position(front)
-    left = np.array([-np.sin(heading_rad), np.cos(heading_rad)])
+    heading = np.array([np.cos(heading_rad), np.sin(heading_rad)])
+    left = np.array([-heading[1], heading[0]])
     outward = -left if front == 0 else left
-    return np.append(ankle[:2] + outward * WIDTH_M, ankle[2])
+    along = 2.0 * float((state.com[:2] - shift_goal_xy(state, front)) @ heading)
+    along = float(np.clip(along, -AIM_BACK_M, AIM_AHEAD_M))
+    return np.append(ankle[:2] + outward * WIDTH_M + along * heading, ankle[2])
 
 
 def _smoothstep(x: float) -> float:
