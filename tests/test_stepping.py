@@ -1,5 +1,6 @@
 """Stepping strategies (paper IV): the offline search finds controls that recover their
-pushes with exactly one step, as the record and the logged contacts both say."""
+pushes with exactly one step, and the double step takes exactly two, as the record and
+the logged contacts both say."""
 
 from __future__ import annotations
 

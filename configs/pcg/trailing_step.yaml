@@ -1,9 +1,9 @@
 # Pose control graph of the double step's second step (paper IV intro: the trailing foot
 # is brought next to the stepping foot), taken once the CoM is over the front foot and
-# still. Same roles and world servo as single_step.yaml, but the swing hip and knee follow
-# a path for the ankle (SteppingStrategy._foot_path_motion), the poses' knee only as the
-# preferred bend: "lift" is the path's duration, "place" presses the foot down until it
-# touches. The swing sole is held level.
+# still. Same roles and world servo as single_step.yaml, but the swing hip follows a path
+# for the ankle (pushlab/control/trailing_step.py, foot_path_torques) and only the knee and
+# the sole (held level) follow these poses: "lift" is the path's duration with the knee
+# bent, "place" unfolds the knee while the path presses the foot down until it touches.
 name: trailing-step
 start: lift
 states:

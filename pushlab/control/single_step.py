@@ -133,7 +133,11 @@ class SteppingStrategy(StanceController):
         super().__init__(q_stance)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
         self.trailing_graph = PoseControlGraph.load(PCG_DIR / f"{TRAILING_PCG}.yaml")
-        self.trailing_lift_s = float(self.trailing_graph.states[self.trailing_graph.start].until["time_s"])
+        lift = self.trailing_graph.states[self.trailing_graph.start].until
+        if "time_s" not in lift:
+            raise ValueError(f"PCG {self.trailing_graph.name!r}: the start state must end on "
+                             f"time_s (the trailing foot's path duration), got {lift}")
+        self.trailing_lift_s = float(lift["time_s"])
         if (controls is None) == (table is None):
             raise ValueError("a stepping strategy needs exactly one of controls=(θs, θl) or table=PATH")
         self.fixed_controls = controls
@@ -248,7 +252,7 @@ class SteppingStrategy(StanceController):
         self.runner = None
         self.yaw = pelvis_yaw(state)
         held = ("knee", "ankle_flex", "ankle_inv")
-        if self.steps_done > 1:
+        if self.steps_done > 1:  # the trailing hip followed the path, not its pose targets
             held += ("hip_flex", "hip_abd", "hip_rot")
         legs = [state.ix.joint_index(N.side_name(side, j)) for side in N.SIDES for j in held]
         self.targets[legs] = state.q[legs]
@@ -283,8 +287,8 @@ class SteppingStrategy(StanceController):
         elif self._phase == "upright":
             frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
             self.targets = (1 - frac) * self.upright_from + frac * self.upright_to
-        elif self._phase == "shift":
-            legs = ix.leg_side >= 0
+        elif self._phase == "shift":  # the legs' posture follows them: Phase 2's targets
+            legs = ix.leg_side >= 0   # held the CoM back from the front foot
             self.targets[legs] = state.q[legs]
         if self._phase in ("damp", "shift", "upright"):
             ramp = min(1.0, (state.time_s - self.touchdown_s) / BETA2_S)
@@ -365,7 +369,9 @@ class SteppingStrategy(StanceController):
         (PCG value plus c) are the thigh's angles from vertical in the heading frame, so
         the pelvis's pitch and roll are added back; the swing ankle's flexion is the
         sole's pitch from level (0 keeps it level) and its inversion keeps it level.
-        The foot then lands where c points whatever the pelvis does, and flat.
+        The foot then lands where c points whatever the pelvis does, and flat. The other
+        joints keep the stance pose, or for the trailing step the angles they had at its
+        lift (the stance pose's straight knee would hop the lunging body).
         """
         targets = self.swing_base.copy()
         bound = bind_pose(pose, self.swing)

@@ -11,9 +11,9 @@ stopped the CoM (:mod:`pushlab.control.single_step`). The mechanics of that step
 - The swing: departure from IV-A's joint-space PCG poses, for this step only. The ankle
   follows a path (:class:`FootPath`) to the aim beside the front foot, placed so that
   the two soles straddle the CoM (:func:`trailing_aim`), through a Cartesian PD on the
-  hip's three joints
-  (:func:`foot_path_torques`); the knee follows the PCG's poses (``configs/pcg/
-  trailing_step.yaml``; a Jacobian through a straight knee is singular). After the shift
+  hip's three joints (:func:`foot_path_torques`); the knee follows the PCG's poses
+  (``configs/pcg/trailing_step.yaml``; a Jacobian through a straight knee is singular).
+  After the shift
   the pelvis is over the front foot and the aim lies about 0.2 m out from the trailing
   hip; the thigh's abduction then tilts the knee's plane, and with joint-space hip poses
   bending the knee threw the foot 0.15-0.25 m inward of the aim.
