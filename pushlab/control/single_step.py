@@ -132,12 +132,10 @@ class SteppingStrategy(StanceController):
                  params: HumanoidParams | None = None) -> None:
         super().__init__(q_stance)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
-        self.trailing_graph = PoseControlGraph.load(PCG_DIR / f"{TRAILING_PCG}.yaml")
-        lift = self.trailing_graph.states[self.trailing_graph.start].until
-        if "time_s" not in lift:
-            raise ValueError(f"PCG {self.trailing_graph.name!r}: the start state must end on "
-                             f"time_s (the trailing foot's path duration), got {lift}")
-        self.trailing_lift_s = float(lift["time_s"])
+        self.trailing_graph: PoseControlGraph | None = None
+        self.trailing_lift_s = 0.0
+        if steps > 1:
+            self.trailing_graph, self.trailing_lift_s = _trailing_graph()
         if (controls is None) == (table is None):
             raise ValueError("a stepping strategy needs exactly one of controls=(θs, θl) or table=PATH")
         self.fixed_controls = controls
@@ -402,6 +400,17 @@ class SteppingStrategy(StanceController):
             pitch, roll = heading_tilt(state, state.ix.foot_body[k])
             self.targets[flex] = state.q[flex] - pitch
             self.targets[inv] = state.q[inv] + sign * roll
+
+
+def _trailing_graph() -> tuple[PoseControlGraph, float]:
+    """The double step's second-pass graph and its start state's duration, which is the
+    trailing foot's path time; a start state that does not end on time is refused."""
+    graph = PoseControlGraph.load(PCG_DIR / f"{TRAILING_PCG}.yaml")
+    lift = graph.states[graph.start].until
+    if "time_s" not in lift:
+        raise ValueError(f"PCG {graph.name!r}: the start state must end on time_s (the "
+                         f"trailing foot's path duration), got {lift}")
+    return graph, float(lift["time_s"])
 
 
 def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str, share: float = 1.0) -> np.ndarray:

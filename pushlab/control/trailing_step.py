@@ -68,11 +68,11 @@ strategy's Eq. 1 (critically damped spring)."""
 
 
 def shift_goal_xy(state: SimState, front: int) -> np.ndarray:
-    """The middle of the front foot's rear sole (heel to toe joint) on the floor."""
+    """The middle of the front foot's rear sole (heel to toe joint) on the floor, at the
+    sole box's centre (:attr:`ModelIndex.sole_centre_m`)."""
     ix = state.ix
     heading = state.data.xmat[ix.foot_body[front]].reshape(3, 3)[:2, 0]
-    middle = 0.5 * (ix.sole_heel_x_m + ix.sole_mtp_x_m)
-    return state.foot_position(front)[:2] + middle * heading / np.linalg.norm(heading)
+    return state.foot_position(front)[:2] + ix.sole_centre_m[0] * heading / np.linalg.norm(heading)
 
 
 def ready_to_lift(state: SimState, front: int) -> bool:
