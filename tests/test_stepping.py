@@ -14,6 +14,7 @@ from pushlab.control import trailing_step as trailing
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
+from pushlab.sim import queries as Q
 from pushlab.sim.outcome import classify
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
@@ -51,7 +52,9 @@ def test_found_controls_recover_with_one_step_in_record_and_log(searched, tmp_pa
 def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched, tmp_path: Path) -> None:
     """The first step's controls, then the second step (IV intro): the trailing foot lifts
     only with the CoM over the front foot and lands beside it; two steps in the record
-    and in the logged contacts."""
+    and in the logged contacts; the stance hip holds the pelvis's heading through the
+    swing, and the body rises at least a third of the way from its crouch at the second
+    touchdown back to its quiescent height (holding the crouch it rose 14 %)."""
     sample, _ = searched
     push = PushSpec(0.0, FORWARD_KGMS / 0.2, 0.2)
     result = run_trial(TrialSpec("double-step", push, options={"controls": sample.controls_rad}))
@@ -73,6 +76,18 @@ def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched,
     front_side = 0 if first["side"] == "left" else 1
     sole = episode.sole_pos_m[lift_step, front_side, :2]
     assert np.linalg.norm(episode.com_m[lift_step, :2] - sole) < 0.08
+    swing = episode.phase_id == lift
+    pelvis_yaw = _yaw_rad(episode.xquat[swing, episode.info.pelvis_body])
+    assert np.abs(np.angle(np.exp(1j * (pelvis_yaw - pelvis_yaw[0])))).max() < np.radians(10)
+    landed = int(np.searchsorted(episode.time_s, second["time_s"]))
+    standing_m, crouched_m = episode.com_m[0, 2], episode.com_m[landed, 2]
+    assert episode.com_m[-1, 2] - crouched_m > (standing_m - crouched_m) / 3
+
+
+def _yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Heading of the bodies' x axes [rad] from (T, 4) wxyz quaternions."""
+    x_axis = Q.rotate_by_quats(quat_wxyz, np.array([1.0, 0.0, 0.0]))
+    return np.arctan2(x_axis[:, 1], x_axis[:, 0])
 
 
 def test_the_searched_table_serves_its_own_push(searched, tmp_path: Path) -> None:

@@ -7,7 +7,9 @@ abduction. The stance leg carries the body (ground-reaction mapping, CoP under t
 clipped to the stance sole). Phase 2, on touchdown: the swing hip and knee kp drop to
 zero and regain linearly over β2 = 0.5 s, and the CoM velocity is damped (Eq. 1 with the
 damping term only). Phase 3, once the CoM is slower than γ = 0.15 m/s: the kinematic
-planner's upright pose over the current feet (straight knees) is reached over β3 = 0.5 s.
+planner computes the upright pose over the current feet (straight knees), and the CoM is
+carried to its pelvis position over β3 = 0.5 s (the joint targets are not blended into
+it: a departure, see UPRIGHT_OMEGA_RADPS).
 Double step: once Phase 2 has slowed the CoM below γ, the CoM is shifted over the front
 foot and the trailing foot is brought next to it by the trailing graph
 (``configs/pcg/trailing_step.yaml``, :mod:`pushlab.control.trailing_step`); its touchdown
@@ -113,7 +115,9 @@ pelvis hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω
 2 M ω) carry the CoM from where Phase 2 stopped it to the planner's pelvis position
 (moving goal, over β3); the joint targets stay where Phase 2 left them. Blending the
 planned angles instead straightened the front knee and drove the CoM back at 0.4 m/s
-with nothing to stop it, unloading and dragging the trailing foot."""
+with nothing to stop it, unloading and dragging the trailing foot (measured with the
+static mapping; with the contact QP a blend recovered 33 instead of 31 of a 38-push
+probe set, README "Stepping", not yet adopted)."""
 TRAILING_PCG = "trailing_step"
 """The double step's second pass: ``configs/pcg/<name>.yaml``."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
@@ -150,6 +154,7 @@ class SteppingStrategy(StanceController):
         self.targets = self.q_desired.copy()
         self.touchdown_s = 0.0
         self.touchdown_com_z_m = 0.0
+        self.standing_com_z_m = 0.0
         self.upright_start_s = 0.0
         self.swing_base = self.q_desired.copy()
         self.upright_from = self.q_desired.copy()
@@ -167,8 +172,10 @@ class SteppingStrategy(StanceController):
     def reset(self, state: SimState) -> None:
         """Remember the quiescent pelvis pitch: the swing phase holds the pelvis there
         (holding it at zero pitch would start every step with a hip extension burst that
-        shoves the body forward and slides the stance foot)."""
+        shoves the body forward and slides the stance foot); and the quiescent CoM height,
+        which Phase 3 rises to after a trailing step (:data:`trailing_step.RISE_S`)."""
         self.pelvis_pitch = heading_tilt(state, state.ix.pelvis_body)[0]
+        self.standing_com_z_m = float(state.com[2])
 
     def activate(self, state: SimState) -> None:
         self.active = True
@@ -311,7 +318,7 @@ class SteppingStrategy(StanceController):
                 return stance_hip_torques(state, tau, stance, self.yaw, self.pelvis_pitch)
             shares = (1.0, 0.0) if stance == "left" else (0.0, 1.0)
             return support_hip_torques(state, tau, shares, self.yaw, self.pelvis_pitch,
-                                       DOUBLE_SUPPORT_KP)
+                                       DOUBLE_SUPPORT_KP, yaw_cap_nm=trailing.STANCE_YAW_NM)
         mass = ix.total_mass_kg
         f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
         if self._phase in ("upright", "shift"):
@@ -349,10 +356,16 @@ class SteppingStrategy(StanceController):
                          kp: np.ndarray) -> WholeBodyGoal:
         """Phases 2-3 with both feet down (:mod:`pushlab.control.contact_qp`): the CoM
         acceleration of Eq. 1 with the height held at touchdown's (a critically damped
-        spring at HEIGHT_OMEGA_RADPS), the pelvis at the step's heading and quiescent
-        pitch, and the posture PD on the joint targets at the kp regained so far (β2)."""
+        spring at HEIGHT_OMEGA_RADPS; after a trailing step Phase 3 raises it to the
+        quiescent height over trailing_step.RISE_S), the pelvis at the step's heading and
+        quiescent pitch, and the posture PD on the joint targets at the kp regained so far
+        (β2)."""
         w = HEIGHT_OMEGA_RADPS
-        acc_z = w * w * (self.touchdown_com_z_m - state.com[2]) - 2.0 * w * state.com_vel[2]
+        height_m = self.touchdown_com_z_m
+        if self._phase == "upright" and self.steps_done > 1:
+            frac = min(1.0, (state.time_s - self.upright_start_s) / trailing.RISE_S)
+            height_m += frac * (self.standing_com_z_m - self.touchdown_com_z_m)
+        acc_z = w * w * (height_m - state.com[2]) - 2.0 * w * state.com_vel[2]
         unload = None
         if self._phase == "shift":
             unload = 1 - self._front()

@@ -80,11 +80,12 @@ def stance_hip_torques(state: SimState, tau: np.ndarray, stance: str, yaw_rad: f
 def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, float],
                         yaw_rad: float, pitch_rad: float = 0.0,
                         kp: np.ndarray = KP_NM_PER_RAD,
-                        waist_yaw_share: float = WAIST_YAW_SHARE) -> np.ndarray:
+                        waist_yaw_share: float = WAIST_YAW_SHARE,
+                        yaw_cap_nm: float = STANCE_YAW_NM) -> np.ndarray:
     """The pelvis hold shared by the loaded hips: hip f (left, right) delivers
     ``shares[f]`` of the pelvis's demand (a hip with share 0 is a swing hip, its torque
     part of the reaction). Each hip's rotation torque is capped at its share of
-    STANCE_YAW_NM (friction follows the load); the yaw left over is put on the waist
+    ``yaw_cap_nm`` (friction follows the load); the yaw left over is put on the waist
     rotation (``waist_yaw_share`` of it), so the trunk counter-rotates instead of the
     stance foot spinning. ``kp`` is the (roll, pitch, yaw) stiffness, kd = kp / 10.
     """
@@ -113,7 +114,7 @@ def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, f
         part = demand * (w / total)
         a = axes[idx].T
         hip = np.linalg.solve(a, part)
-        cap = STANCE_YAW_NM * w
+        cap = yaw_cap_nm * w
         hip[2] = float(np.clip(hip[2], -cap, cap))
         hip[:2] = np.linalg.lstsq(a[:, :2], part - a[:, 2] * hip[2], rcond=None)[0]
         over = float(np.max(np.abs(hip[:2]) / limit[idx[:2]]))

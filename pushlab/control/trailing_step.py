@@ -65,6 +65,18 @@ this effective mass)."""
 STANCE_OMEGA_RADPS = 3.0
 """During the swing the stance foot holds the CoM at the shift's goal with the ankle
 strategy's Eq. 1 (critically damped spring)."""
+STANCE_YAW_NM = 50.0
+"""Cap on the stance hip's rotation torque during the swing. The stance foot is flat and
+carries the weight, so its yaw friction is about mu M g times the rear sole box's corner
+radius (MuJoCo's box-plane contact is its four corners; condim 3 adds no torsion):
+0.9 x 735 N x 0.107 m = 71 N*m. The first step's 10 N*m (a foot on its toes) let the
+pelvis yaw 38 deg during a forward 44 kg m/s push's trailing swing, and Phase 3 then
+fought the twist and fell."""
+RISE_S = 1.0
+"""Phase 3 after this step: the CoM height goal rises from the touchdown height to the
+quiescent stance's over this time. The feet stand side by side as in the stance; holding
+the lunge's crouched height (as after a single step) left the QP keeping the trailing
+foot at its 20 N floor while the CoM drifted back off the front foot."""
 
 
 def shift_goal_xy(state: SimState, front: int) -> np.ndarray:
