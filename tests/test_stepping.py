@@ -32,6 +32,14 @@ def searched():
                        theta_s, theta_l, refine_rounds=0)
 
 
+@pytest.fixture(scope="module")
+def searched_double():
+    """search-steps for the double step on the same push (its own controls: from its first
+    touchdown on the QP holds both feet, which changes which first steps work)."""
+    return search_push(InlineExecutor(), "double-step", "nominal", 0.0, FORWARD_KGMS,
+                       (0.2, 0.25, 0.3), (0.1, 0.15, 0.2), refine_rounds=0)
+
+
 def _trial(controls: tuple[float, float], direction_deg: float = 0.0, impulse_kgms: float = FORWARD_KGMS):
     push = PushSpec(direction_deg, impulse_kgms / 0.2, 0.2)
     return run_trial(TrialSpec("single-step", push, options={"controls": controls}))
@@ -49,13 +57,15 @@ def test_found_controls_recover_with_one_step_in_record_and_log(searched, tmp_pa
     assert sample.com_vel_mps == pytest.approx(tuple(result.record["com_vel_at_push_end_mps"]))
 
 
-def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched, tmp_path: Path) -> None:
-    """The first step's controls, then the second step (IV intro): the trailing foot lifts
-    only with the CoM over the front foot and lands beside it; two steps in the record
+def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched_double,
+                                                                        tmp_path: Path) -> None:
+    """The searched first-step controls, then the second step (IV intro): the trailing foot
+    lifts only with the CoM over the front foot and lands beside it; two steps in the record
     and in the logged contacts; the stance hip holds the pelvis's heading through the
     swing, and the body rises at least a third of the way from its crouch at the second
     touchdown back to its quiescent height (holding the crouch it rose 14 %)."""
-    sample, _ = searched
+    sample, grid = searched_double
+    assert sample is not None, f"no cell of the grid recovered: {grid.success}"
     push = PushSpec(0.0, FORWARD_KGMS / 0.2, 0.2)
     result = run_trial(TrialSpec("double-step", push, options={"controls": sample.controls_rad}))
     record = result.record

@@ -33,9 +33,10 @@ foot and carry the CoM past it) and the joint targets as the lowest task, both s
 servoed level; Phase 3 moves the CoM to the planner's pelvis position with a CoM spring
 instead of blending joint angles. With one foot down (a foot still in the air at
 touchdown, or lifted after it) the CoP goes under that foot by the static mapping, except
-in the double step's shift and after its trailing step: there the QP holds both feet
-whatever the contact sensor says (a lightly loaded foot flickers out of contact, and the
-static mapping then left it unloaded to be dragged or lifted).
+in the double step: from its first touchdown on the QP holds both feet whatever the
+contact sensor says (a lightly loaded foot flickers out of contact, and the static
+mapping then left it unloaded to be dragged or lifted: backward at 28-34 kg m/s the
+trailing foot left the floor in Phase 2, a third step).
 
 Measured: README "Stepping". Tried and removed: an anticipatory load shift before the
 lift (0.05-0.1 s halved the sideways CoM speed at touchdown but cost step time and
@@ -327,7 +328,7 @@ class SteppingStrategy(StanceController):
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
             w = UPRIGHT_OMEGA_RADPS if self._phase == "upright" else trailing.SHIFT_OMEGA_RADPS
             f = com_force(state.com, state.com_vel, goal, mass * w ** 2, 2.0 * mass * w)
-        if all(state.feet_in_contact) or self.steps_done > 1 or self._phase == "shift":
+        if all(state.feet_in_contact) or self.steps > 1:
             solution = double_support_torques(state, self._whole_body_goal(state, f / mass, kp))
             if solution is not None:
                 return solution.torque_nm
