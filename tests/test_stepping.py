@@ -63,7 +63,8 @@ def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched_
     lifts only with the CoM over the front foot and lands beside it; two steps in the record
     and in the logged contacts; the stance hip holds the pelvis's heading through the
     swing, and the body rises at least a third of the way from its crouch at the second
-    touchdown back to its quiescent height (holding the crouch it rose 14 %)."""
+    touchdown back to its quiescent height (with the crouch held it rose 14 %, measured
+    at the single step's searched cell)."""
     sample, grid = searched_double
     assert sample is not None, f"no cell of the grid recovered: {grid.success}"
     push = PushSpec(0.0, FORWARD_KGMS / 0.2, 0.2)
