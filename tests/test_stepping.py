@@ -11,7 +11,10 @@ import pytest
 
 from pushlab.campaign.executor import InlineExecutor
 from pushlab.control import trailing_step as trailing
+from pushlab.control.planner import upright_pose
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
+from pushlab.model import names as N
+from pushlab.model.params import HumanoidParams
 from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
 from pushlab.sim import queries as Q
@@ -55,6 +58,21 @@ def test_found_controls_recover_with_one_step_in_record_and_log(searched, tmp_pa
     assert logged.recovered and logged.steps_taken == 1
     assert logged.stepping_foot == result.record["stepping_foot"]
     assert sample.com_vel_mps == pytest.approx(tuple(result.record["com_vel_at_push_end_mps"]))
+
+
+def test_phase_3_reaches_the_planners_straight_knee_pose(searched) -> None:
+    """IV-B: once the CoM is slower than γ the joint targets blend over β3 into the
+    planner's pose for the feet where they stand (straight knees), and the body gets
+    there: each knee ends within 0.15 rad of the planner's knee for the final feet (with
+    the targets held where Phase 2 left them the knees stayed at 0.41 and 0.58 rad)."""
+    sample, _ = searched
+    episode = _trial(sample.controls_rad).episode
+    feet = list(episode.info.foot_bodies)
+    yaw = _yaw_rad(episode.xquat[-1, feet])
+    pose = upright_pose(HumanoidParams(), episode.xpos[-1, feet], yaw, {})
+    angles_rad = dict(zip(N.JOINT_NAMES, episode.qpos[-1, 7:], strict=True))
+    for knee in (N.side_name(side, "knee") for side in N.SIDES):
+        assert abs(angles_rad[knee] - pose.joints[knee]) < 0.15, (knee, angles_rad[knee], pose.joints[knee])
 
 
 def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched_double,

@@ -7,9 +7,9 @@ abduction. The stance leg carries the body (ground-reaction mapping, CoP under t
 clipped to the stance sole). Phase 2, on touchdown: the swing hip and knee kp drop to
 zero and regain linearly over β2 = 0.5 s, and the CoM velocity is damped (Eq. 1 with the
 damping term only). Phase 3, once the CoM is slower than γ = 0.15 m/s: the kinematic
-planner computes the upright pose over the current feet (straight knees), and the CoM is
-carried to its pelvis position over β3 = 0.5 s (the joint targets are not blended into
-it: a departure, see UPRIGHT_OMEGA_RADPS).
+planner computes the upright pose over the current feet (straight knees); the joint
+targets blend into it over β3 = 0.5 s while the CoM is carried to its pelvis position
+(UPRIGHT_OMEGA_RADPS).
 Double step: once Phase 2 has slowed the CoM below γ, the CoM is shifted over the front
 foot and the trailing foot is brought next to it by the trailing graph
 (``configs/pcg/trailing_step.yaml``, :mod:`pushlab.control.trailing_step`); its touchdown
@@ -31,7 +31,7 @@ waist (:func:`pushlab.control.torso.support_hip_torques`); with both feet down, 
 the pelvis held in the world (IV-B's joint-space PD let the trunk pitch over the front
 foot and carry the CoM past it) and the joint targets as the lowest task, both soles
 servoed level; Phase 3 moves the CoM to the planner's pelvis position with a CoM spring
-instead of blending joint angles. With one foot down (a foot still in the air at
+as well as blending the joint angles. With one foot down (a foot still in the air at
 touchdown, or lifted after it) the CoP goes under that foot by the static mapping, except
 in the double step: from its first touchdown on the QP holds both feet whatever the
 contact sensor says (a lightly loaded foot flickers out of contact, and the static
@@ -111,14 +111,12 @@ HEIGHT_OMEGA_RADPS = 3.0
 damped spring of this natural frequency (the static mapping left the height to the
 joint PD, and the splayed legs sagged)."""
 UPRIGHT_OMEGA_RADPS = 2.0
-"""Phase 3 (departure from IV-B, which blends the whole planned pose in joint space): the
-pelvis hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω², kd =
-2 M ω) carry the CoM from where Phase 2 stopped it to the planner's pelvis position
-(moving goal, over β3); the joint targets stay where Phase 2 left them. Blending the
-planned angles instead straightened the front knee and drove the CoM back at 0.4 m/s
-with nothing to stop it, unloading and dragging the trailing foot (measured with the
-static mapping; with the contact QP a blend recovered 33 instead of 31 of a 38-push
-probe set, README "Stepping", not yet adopted)."""
+"""Phase 3: besides the joint targets' β3 blend into the planned pose (IV-B), the pelvis
+hold, level feet and a critically damped CoM spring (Eq. 1 with kp = M ω², kd = 2 M ω)
+carry the CoM from where Phase 2 stopped it to the planner's pelvis position (moving
+goal, over β3). Blending the angles alone, by the static mapping, straightened the front
+knee and drove the CoM back at 0.4 m/s with nothing to stop it; under the contact QP the
+blend is a posture task below the CoM and pelvis tasks (README "Stepping")."""
 TRAILING_PCG = "trailing_step"
 """The double step's second pass: ``configs/pcg/<name>.yaml``."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
@@ -269,7 +267,7 @@ class SteppingStrategy(StanceController):
         base = dict(zip(N.JOINT_NAMES, self.q_desired, strict=True))
         pose = upright_pose(self.params, ankles, yaw, base)
         self.upright_from = self.targets.copy()
-        self.upright_to = self.upright_from.copy()
+        self.upright_to = np.array([pose.joints[n] for n in N.JOINT_NAMES])
         self.com_from = state.com[:2].copy()
         self.com_to = pose.pelvis_pos_m[:2].copy()
         if self.steps_done > 1:
