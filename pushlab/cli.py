@@ -64,6 +64,12 @@ def _check_finite(name: str, value: float | None, minimum: float | None = None,
         raise BadInput(f"{name} must be {op} {minimum:g}, got {value:g}")
 
 
+def _check_output_path(name: str, path: Path | None) -> None:
+    """An output file option took the next option as its value (``--mcap --rrd``)."""
+    if path is not None and path.name.startswith("-"):
+        raise BadInput(f"{name} needs a file path, got {str(path)!r}")
+
+
 def _emit_json(obj: object) -> None:
     sys.stdout.write(json.dumps(obj, indent=2) + "\n")
     sys.stdout.flush()
@@ -103,6 +109,8 @@ def trial(
     _check_finite("--force", force, 0.0)
     _check_finite("--duration", duration, 0.0, strictly=True)
     _check_finite("--noise", noise, 0.0)
+    _check_output_path("--mcap", mcap)
+    _check_output_path("--rrd", rrd)
     _check_names(strategy, variant)
     if kind not in ("force", "kick"):
         raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")

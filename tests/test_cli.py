@@ -41,6 +41,7 @@ def test_unrecovered_trial_still_exits_zero() -> None:
     (["--strategy", "flail", "--impulse", "5"], "flail"),
     (["--variant", "giant", "--impulse", "5"], "giant"),
     (["--impulse", "5", "--duration", "0"], "0"),
+    (["--impulse", "5", "--mcap", "--rrd"], "--rrd"),
 ])
 def test_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named: str) -> None:
     out = _run("trial", *args)
