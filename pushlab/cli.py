@@ -64,10 +64,13 @@ def _check_finite(name: str, value: float | None, minimum: float | None = None,
         raise BadInput(f"{name} must be {op} {minimum:g}, got {value:g}")
 
 
-def _check_output_path(name: str, path: Path | None) -> None:
-    """An output file option took the next option as its value (``--mcap --rrd``)."""
+def output_path(param: typer.CallbackParam, path: Path | None) -> Path | None:
+    """Option callback for a path to write: refuse one that is another option (``--mcap
+    --rrd``, ``--out --resume``: the option took the next one as its value), before the
+    command runs, so nothing is written under that name."""
     if path is not None and path.name.startswith("-"):
-        raise BadInput(f"{name} needs a file path, got {str(path)!r}")
+        raise BadInput(f"{param.opts[0]} needs a path, got {str(path)!r}")
+    return path
 
 
 def _emit_json(obj: object) -> None:
@@ -95,8 +98,10 @@ def trial(
     seed: Annotated[int, typer.Option(help="Seed of the initial-state perturbation.")] = 0,
     noise: Annotated[float, typer.Option(help="Std of the initial joint perturbation [rad].")] = 0.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the trial record as JSON.")] = False,
-    mcap: Annotated[Path | None, typer.Option(help="Write the trial to this MCAP file.")] = None,
-    rrd: Annotated[Path | None, typer.Option(help="Write the trial to this rerun .rrd file.")] = None,
+    mcap: Annotated[Path | None, typer.Option(callback=output_path,
+                                              help="Write the trial to this MCAP file.")] = None,
+    rrd: Annotated[Path | None, typer.Option(callback=output_path,
+                                             help="Write the trial to this rerun .rrd file.")] = None,
 ) -> None:
     """Run one push trial and print its record."""
     from pushlab.sim.push import PushSpec
@@ -109,8 +114,6 @@ def trial(
     _check_finite("--force", force, 0.0)
     _check_finite("--duration", duration, 0.0, strictly=True)
     _check_finite("--noise", noise, 0.0)
-    _check_output_path("--mcap", mcap)
-    _check_output_path("--rrd", rrd)
     _check_names(strategy, variant)
     if kind not in ("force", "kick"):
         raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")
@@ -280,7 +283,8 @@ def limits(
 @app.command()
 def campaign(
     config: Annotated[Path, typer.Argument(help="Campaign YAML (schema: README \"Campaigns\").")],
-    out: Annotated[Path, typer.Option(help="Output directory (must be empty unless --resume).")],
+    out: Annotated[Path, typer.Option(callback=output_path,
+                                      help="Output directory (must be empty unless --resume).")],
     workers: Annotated[int | None, typer.Option(help="Trials at once (default: all cores).")] = None,
     engine: Annotated[str, typer.Option(help="local (processes) or ray.")] = "local",
     ray_address: Annotated[str | None, typer.Option(help="Ray cluster (default: local Ray).")] = None,
@@ -378,7 +382,8 @@ app.add_typer(rl_app, name="rl")
 @rl_app.command("train")
 def rl_train(
     config: Annotated[Path, typer.Option(help="Training config YAML (schema: pushlab/rl/config.py).")],
-    out: Annotated[Path, typer.Option(help="Output directory (must be empty or new).")] = Path("out/ppo"),
+    out: Annotated[Path, typer.Option(callback=output_path,
+                                      help="Output directory (must be empty or new).")] = Path("out/ppo"),
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
     """Train the PPO push-recovery policy: logs, checkpoints, best policy, learning curve."""

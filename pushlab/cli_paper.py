@@ -23,6 +23,7 @@ from pushlab.cli import (
     _parse_directions,
     app,
     err,
+    output_path,
 )
 
 T = TypeVar("T")
@@ -43,7 +44,7 @@ def _read_config(path: Path, loader: Callable[[Path], T]) -> T:
 @app.command("search-steps")
 def search_steps(
     config: Annotated[Path, typer.Argument(help="Search YAML (e.g. configs/search_steps.yaml).")],
-    out: Annotated[Path, typer.Option(help="Control table to write (JSON).")],
+    out: Annotated[Path, typer.Option(callback=output_path, help="Control table to write (JSON).")],
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the samples as JSON.")] = False,
 ) -> None:
@@ -89,7 +90,8 @@ def search_steps(
 @app.command()
 def refine(
     config: Annotated[Path, typer.Argument(help="Refinement YAML (e.g. configs/refine_single.yaml).")],
-    out: Annotated[Path, typer.Option(help="Folder for the rounds' tables, maps and report.")],
+    out: Annotated[Path, typer.Option(callback=output_path,
+                                      help="Folder for the rounds' tables, maps and report.")],
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
 ) -> None:
     """Verify a step-control table over its domain and add samples at the failure
@@ -124,7 +126,7 @@ def refine(
 @app.command("plot-controls")
 def plot_controls(
     table: Annotated[Path, typer.Argument(help="A control table (policies/single-step.json).")],
-    out: Annotated[Path, typer.Option(help="PNG to write.")] = Path("controls.png"),
+    out: Annotated[Path, typer.Option(callback=output_path, help="PNG to write.")] = Path("controls.png"),
 ) -> None:
     """Draw θs(v) and θl(v) with the sample points (paper Fig. 2)."""
     from pushlab.search.controls import ControlTable
@@ -141,8 +143,10 @@ def plot_controls(
 
 @app.command()
 def domains(
-    out: Annotated[Path, typer.Option(help="Domains JSON to write.")] = Path("policies/domains.json"),
-    plot: Annotated[Path | None, typer.Option(help="Fig. 3 PNG (default: next to --out).")] = None,
+    out: Annotated[Path, typer.Option(callback=output_path,
+                                      help="Domains JSON to write.")] = Path("policies/domains.json"),
+    plot: Annotated[Path | None, typer.Option(callback=output_path,
+                                              help="Fig. 3 PNG (default: next to --out).")] = None,
     strategies: Annotated[str, typer.Option(help="Strategies, lowest capability first.")] = (
         "hip,single-step,double-step"),
     directions: Annotated[str, typer.Option(help="Push directions [deg] (right half-plane).")] = PAPER_DIRS,

@@ -51,6 +51,27 @@ def test_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named
     assert out.stdout == ""
 
 
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.mark.parametrize("args", [
+    ["campaign", f"{REPO}/configs/demo.yaml", "--out", "--resume"],
+    ["search-steps", f"{REPO}/configs/search_steps.yaml", "--out", "--json"],
+    ["domains", "--plot", "--json"],
+    ["rl", "train", "--config", f"{REPO}/configs/ppo.yaml", "--out", "--json"],
+])
+def test_an_output_path_that_is_another_option_is_refused(args: list[str], tmp_path) -> None:
+    """``--out --resume`` would make a directory named --resume: every path a command
+    writes refuses an option as its value, exits 2 naming both, and writes nothing."""
+    out = subprocess.run([sys.executable, "-m", "pushlab", *args], capture_output=True, text=True,
+                         env={**os.environ, "MUJOCO_GL": "egl"}, timeout=120, cwd=tmp_path)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    option = args[args.index("--out") if "--out" in args else args.index("--plot")]
+    assert len(lines) == 1 and option in lines[0] and args[args.index(option) + 1] in lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_model_table_json() -> None:
     out = _run("model", "--json")
     assert out.returncode == 0, out.stderr
