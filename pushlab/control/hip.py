@@ -26,6 +26,7 @@ import numpy as np
 
 from pushlab.control.ankle import AnkleStrategy, com_force
 from pushlab.control.pd import pd_torques
+from pushlab.control.ramp import ramp
 from pushlab.control.support import cop_for_force, force_for_cop, split_for_cop, support_torques
 from pushlab.model import names as N
 from pushlab.sim.state import SimState
@@ -90,16 +91,16 @@ class HipStrategy(AnkleStrategy):
             self._events.append(("phase_switch", {"from": "yield", "to": "recovery"}))
         if self._phase == "yield":
             return 0.0
-        return min(1.0, (state.time_s - self.recovery_start_s) / HIP_REGAIN_S)
+        return ramp(state.time_s, self.recovery_start_s, HIP_REGAIN_S)
 
     def kp_scale(self, state: SimState) -> np.ndarray | None:
         """Hip kp (applied to the world pitch servo) and ankle kp while yielding."""
         if self._phase not in ("yield", "recovery"):
             return None
-        ramp = self._regain(state)
+        regain = self._regain(state)
         scale = np.ones(len(state.ix.kp))
-        scale[self._hip_flex] = HIP_YIELD_KP_FRACTION + (1.0 - HIP_YIELD_KP_FRACTION) * ramp
-        scale[self._ankle_flex] = ANKLE_YIELD_KP_FRACTION + (1.0 - ANKLE_YIELD_KP_FRACTION) * ramp
+        scale[self._hip_flex] = HIP_YIELD_KP_FRACTION + (1.0 - HIP_YIELD_KP_FRACTION) * regain
+        scale[self._ankle_flex] = ANKLE_YIELD_KP_FRACTION + (1.0 - ANKLE_YIELD_KP_FRACTION) * regain
         return scale
 
     def torques(self, state: SimState) -> np.ndarray:
@@ -111,9 +112,9 @@ class HipStrategy(AnkleStrategy):
         if scale is None:
             return super().torques(state)
         ix = state.ix
-        ramp = self._regain(state)
+        regain = self._regain(state)
         kd = ix.kd.astype(float)
-        kd[self._ankle_flex] *= ANKLE_YIELD_KD_FRACTION + (1.0 - ANKLE_YIELD_KD_FRACTION) * ramp
+        kd[self._ankle_flex] *= ANKLE_YIELD_KD_FRACTION + (1.0 - ANKLE_YIELD_KD_FRACTION) * regain
         tau = pd_torques(state.q, state.qdot, self.q_desired, ix.kp * scale, kd)
         force = com_force(state.com, state.com_vel, self.p_desired, self.kp_npm, self.kd_nspm)
         split = split_for_cop(state, cop_for_force(state, force))

@@ -55,6 +55,7 @@ from pushlab.control.ankle import StanceController, com_force
 from pushlab.control.contact_qp import WholeBodyGoal, double_support_torques
 from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
 from pushlab.control.planner import upright_pose
+from pushlab.control.ramp import ramp
 from pushlab.control.stepping import stepping_leg
 from pushlab.control.support import (
     clip_to_sole,
@@ -289,14 +290,13 @@ class SteppingStrategy(StanceController):
             st = self.runner.state()
             self.targets = self._swing_targets(st.pose if st else {}, state)
         elif self._phase == "upright":
-            frac = min(1.0, (state.time_s - self.upright_start_s) / BETA3_S)
+            frac = ramp(state.time_s, self.upright_start_s, BETA3_S)
             self.targets = (1 - frac) * self.upright_from + frac * self.upright_to
         elif self._phase == "shift":  # the legs' posture follows them: Phase 2's targets
             legs = ix.leg_side >= 0   # held the CoM back from the front foot
             self.targets[legs] = state.q[legs]
         if self._phase in ("damp", "shift", "upright"):
-            ramp = min(1.0, (state.time_s - self.touchdown_s) / BETA2_S)
-            kp[self._gain_joints] *= ramp
+            kp[self._gain_joints] *= ramp(state.time_s, self.touchdown_s, BETA2_S)
         if self._phase in LEVEL_FEET_PHASES:
             self._level_feet(state)
         tau = (kp * (self.targets - state.q) - ix.kd * state.qdot)
@@ -322,7 +322,7 @@ class SteppingStrategy(StanceController):
         f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
         if self._phase in ("upright", "shift"):
             duration = BETA3_S if self._phase == "upright" else trailing.SHIFT_S
-            frac = min(1.0, (state.time_s - self.upright_start_s) / duration)
+            frac = ramp(state.time_s, self.upright_start_s, duration)
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
             w = UPRIGHT_OMEGA_RADPS if self._phase == "upright" else trailing.SHIFT_OMEGA_RADPS
             f = com_force(state.com, state.com_vel, goal, mass * w ** 2, 2.0 * mass * w)
@@ -362,7 +362,7 @@ class SteppingStrategy(StanceController):
         w = HEIGHT_OMEGA_RADPS
         height_m = self.touchdown_com_z_m
         if self._phase == "upright" and self.steps_done > 1:
-            frac = min(1.0, (state.time_s - self.upright_start_s) / trailing.RISE_S)
+            frac = ramp(state.time_s, self.upright_start_s, trailing.RISE_S)
             height_m += frac * (self.standing_com_z_m - self.touchdown_com_z_m)
         acc_z = w * w * (height_m - state.com[2]) - 2.0 * w * state.com_vel[2]
         unload = None

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from pushlab.control.ramp import ramp
 from pushlab.control.support import clip_to_sole, weight_n
 from pushlab.sim.state import SimState
 
@@ -136,7 +137,7 @@ class FootPath:
         """Goal position [m] and velocity [m/s]: it rises over the first LIFT_FRACTION,
         moves to the aim, and comes down to the aim's height over the last
         DESCENT_FRACTION, arriving at rest; then PRESS_M below the aim."""
-        frac = min(1.0, (time_s - self.start_s) / self.duration_s)
+        frac = ramp(time_s, self.start_s, self.duration_s)
         late = min(1.0, max(0.0, (frac - LIFT_FRACTION) / (1.0 - LIFT_FRACTION)))
         step = self.aim_m - self.start_m
         goal = self.start_m + _smoothstep(late) * step
