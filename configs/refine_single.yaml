@@ -5,7 +5,10 @@
 # 8-connected region of failures gets a new sample searched at its centroid push, in a
 # (θs, θl) window of ± window_rad around the current c(v) with window_cells values per
 # axis (then search_refine_rounds rounds at half spacing); then the map is verified again,
-# up to `rounds` refinement rounds. The paper's grid: 50 N apart.
+# up to `rounds` refinement rounds. The paper's grid: 50 N apart. At the end the max
+# push in maxpush_directions_deg (above the lower strategy's, as `pushlab domains`
+# measures it) is measured with the starting and the refined table (the spline is
+# global, so a sample can lower another direction's max); [] skips the check.
 strategy: single-step
 table: policies/single-step.json
 domains: policies/domains.json
@@ -17,3 +20,4 @@ window_rad: [0.2, 0.2]
 window_cells: [5, 5]
 search_refine_rounds: 1
 rounds: 2
+maxpush_directions_deg: [0, -45, -90, -135, 180]

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
@@ -97,7 +98,7 @@ def refine(
     """Verify a step-control table over its domain and add samples at the failure
     regions' centroids until the domain recovers or the round limit (paper V, Fig. 4)."""
     from pushlab.campaign.executor import make_executor
-    from pushlab.search.refine import load_refine_config
+    from pushlab.search.refine import load_refine_config, max_push_cell
     from pushlab.search.refine import refine as run_refine
 
     cfg = _read_config(config, load_refine_config)
@@ -113,14 +114,27 @@ def refine(
             bar.update(task, status=f"round {r.round}: {len(r.points_n) - r.failures}/"
                                     f"{len(r.points_n)} recovered, {len(r.centroids_n)} regions")
 
-        rounds = run_refine(cfg, out, pool, on_trial=lambda _: bar.advance(task), on_round=on_round)
+        def on_check(result: dict) -> None:
+            bar.update(task, status=f"max-push check: {result['direction_deg']:g}° done")
+
+        rounds = run_refine(cfg, out, pool, on_trial=lambda _: bar.advance(task), on_round=on_round,
+                            on_check=on_check)
     view = Table("round", "domain points", "recovered", "failure regions", "samples found",
                  title=f"refinement of {cfg.table}")
     for r in rounds:
         view.add_row(str(r.round), str(len(r.points_n)), str(len(r.points_n) - r.failures),
                      str(len(r.centroids_n)), str(sum(a["found"] for a in r.added)))
     Console().print(view)
-    err.print(f"wrote {out / 'report.md'}, {out / 'table.json'} and the round maps")
+    check_path = out / "maxpush.json"
+    if cfg.maxpush_directions_deg:
+        check = Table("direction [deg]", "floor", "before: max (robust)", "after: max (robust)",
+                      title="max push before and after the refinement [kg m/s]")
+        for c in json.loads(check_path.read_text()):
+            check.add_row(f"{c['direction_deg']:g}", f"{c['floor_kgms']:.2f}",
+                          max_push_cell(c["before"]), max_push_cell(c["after"]))
+        Console().print(check)
+    err.print(f"wrote {out / 'report.md'}, {out / 'table.json'}, the round maps"
+              + (f" and {check_path}" if cfg.maxpush_directions_deg else ""))
 
 
 @app.command("plot-controls")

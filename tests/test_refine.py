@@ -82,6 +82,10 @@ def test_force_push_is_direction_and_impulse() -> None:
      "fy_n: {start: 0, stop: 1, step: 1}\n", "fx_n"),
     ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
      "fy_n: {start: 0, stop: 1, step: 1}\nrounds: 0\n", "rounds"),
+    ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: [0, 270]\n", "maxpush_directions_deg"),
+    ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: forward\n", "maxpush_directions_deg"),
 ])
 def test_bad_refine_configs_name_the_key(tmp_path: Path, text: str, key: str) -> None:
     path = tmp_path / "bad.yaml"
@@ -99,6 +103,28 @@ def test_refine_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path, run_
     assert code == 2 and not out.exists() and "rounds" in stderr
 
 
+def _maxpush_row(direction_deg: float, before: tuple[float, float], after: tuple[float, float]) -> dict:
+    def result(m: tuple[float, float]) -> dict:
+        return {"max_impulse_kgms": m[0], "robust_max_impulse_kgms": m[1]}
+    return {"direction_deg": direction_deg, "floor_kgms": 20.0, "before": result(before),
+            "after": result(after)}
+
+
+def test_the_report_names_the_directions_whose_max_push_the_refinement_lowered() -> None:
+    from pushlab.search.refine import RefineConfig, RoundResult, report
+
+    config = RefineConfig("single-step", "t.json", "d.json", fx_n=(0.0,), fy_n=(0.0,))
+    rounds = [RoundResult(0, "out/table_round_0.json", [(150.0, 0.0)], [True])]
+    fell = report(config, rounds, [_maxpush_row(0.0, (50.0, 45.0), (52.0, 50.0)),
+                                   _maxpush_row(180.0, (34.0, 34.0), (32.3, 32.3))])
+    assert "| 180 | 20.00 | 34.00 (34.00) | 32.30 (32.30) |" in fell
+    lowered = fell.split("Lower after the refinement")[1]
+    assert "180° 34.00 (34.00) -> 32.30 (32.30)" in lowered and lowered.count("°") == 1
+    same = report(config, rounds, [_maxpush_row(0.0, (50.0, 45.0), (50.0, 45.0))])
+    assert "No direction's max push is lower" in same and "Lower after" not in same
+    assert "Max push before and after" not in report(config, rounds)
+
+
 def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: Path) -> None:
     """The table's only sample (for a 40 kg m/s push) steps too far inward for a forward
     30 kg m/s push (150 N, inside Ω(single-step)): it fails; the search around it finds
@@ -112,7 +138,7 @@ def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: P
                       f"domains: {tmp_path / 'domains.json'}\n"
                       "fx_n: {start: 150, stop: 150, step: 50}\nfy_n: {start: 0, stop: 0, step: 50}\n"
                       "window_rad: [0.1, 0.45]\nwindow_cells: [3, 3]\nsearch_refine_rounds: 0\n"
-                      "rounds: 2\n")
+                      "rounds: 2\nmaxpush_directions_deg: [0]\n")
     out = tmp_path / "out"
     with make_executor("local", 2) as pool:
         rounds = refine(load_refine_config(config), out, pool)
@@ -127,3 +153,9 @@ def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: P
     assert [r["failures"] for r in saved] == [1, 0]
     assert {p.name for p in out.glob("round_*.png")} == {"round_0.png", "round_1.png"}
     assert "Every grid point of the domain recovers" in (out / "report.md").read_text()
+    # the max-push check, above H(hip)'s 20 kg m/s: 30 kg m/s lies on its 5 kg m/s grid
+    # and failed with the starting table, so that table's robust max is below it
+    (check,) = json.loads((out / "maxpush.json").read_text())
+    assert check["direction_deg"] == 0.0 and check["floor_kgms"] == 20.0
+    assert check["before"]["robust_max_impulse_kgms"] < 30.0
+    assert "| 0 | 20.00 |" in (out / "report.md").read_text()

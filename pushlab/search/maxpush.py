@@ -16,7 +16,7 @@ import math
 import multiprocessing as mp
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from functools import partial
 
@@ -192,11 +192,13 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
             workers: int | None = None, progress: Callable[[dict], None] | None = None,
             duration_s: float = 0.2, tol_kgms: float = 1.0, grid_kgms: float = 5.0,
             start_kgms: float = 10.0, max_kgms: float = 400.0,
-            options: dict | None = None, floors_kgms: list[float] | None = None) -> list[dict]:
+            options: dict | None = None, floors_kgms: list[float] | None = None,
+            executor: Executor | None = None) -> list[dict]:
     """:func:`maxpush_direction` for each direction, in the given order (paper V, Fig. 3a).
 
     Directions run in ``workers`` processes (default: all CPUs; 1 runs serially in this
-    process). ``progress`` is called with each direction's result as it finishes.
+    process), or on ``executor`` if one is given (a caller's pool; ``workers`` is then
+    ignored). ``progress`` is called with each direction's result as it finishes.
     ``floors_kgms`` (per direction) measures above a lower strategy's max (see
     :func:`max_impulse`); the search then starts one grid step above the floor.
     """
@@ -211,6 +213,8 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
             for d, floor in zip(directions_deg, floors, strict=True)]
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
+    if executor is not None:
+        return _run_jobs(executor, jobs, progress)
     n_workers = min(workers or os.cpu_count() or 1, len(directions_deg))
     results: list[dict] = []
     if n_workers <= 1:
@@ -219,12 +223,18 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
             if progress is not None:
                 progress(results[-1])
         return results
-    by_index: dict[int, dict] = {}
     pin_blas_threads()
     with ProcessPoolExecutor(n_workers, mp_context=mp.get_context(MP_START_METHOD)) as pool:
-        futures = {pool.submit(job): i for i, job in enumerate(jobs)}
-        for future in as_completed(futures):
-            by_index[futures[future]] = future.result()
-            if progress is not None:
-                progress(by_index[futures[future]])
-    return [by_index[i] for i in range(len(directions_deg))]
+        return _run_jobs(pool, jobs, progress)
+
+
+def _run_jobs(executor: Executor, jobs: list[Callable[[], dict]],
+              progress: Callable[[dict], None] | None) -> list[dict]:
+    """The jobs' results in order, reporting each to ``progress`` as it finishes."""
+    futures = {executor.submit(job): i for i, job in enumerate(jobs)}
+    by_index: dict[int, dict] = {}
+    for future in as_completed(futures):
+        by_index[futures[future]] = future.result()
+        if progress is not None:
+            progress(by_index[futures[future]])
+    return [by_index[i] for i in range(len(jobs))]

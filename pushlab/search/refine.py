@@ -8,6 +8,12 @@ window of (θs, θl) around what the current surface c(v) gives there. Found sam
 the table (the spline is refitted on load) and the next round verifies again, until no
 failure is left in the domain or the round limit is reached. Every round's table, grid
 and outcome are written as soon as they exist, so a killed run keeps what it found.
+
+The thin-plate spline is global: a sample added for one push moves c(v) everywhere, also
+where the verification grid has no point. So the strategy's max push per direction
+(above the lower strategy's, as ``pushlab domains`` measures it) is measured with the
+table the refinement started from and with the refined one, and the report says where
+it fell (:func:`maxpush_check`).
 """
 
 from __future__ import annotations
@@ -28,12 +34,14 @@ from pushlab.campaign.executor import run_in_order
 from pushlab.campaign.plots import success_map
 from pushlab.search.controls import ControlSample, ControlTable
 from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
+from pushlab.search.maxpush import maxpush
 from pushlab.search.steps import SearchConfigError, read_mapping, search_push
 from pushlab.sim.push import PushSpec, polar_force
 from pushlab.sim.trial import TrialSpec
 
 _KEYS = {"strategy", "variant", "table", "domains", "duration_s", "fx_n", "fy_n",
-         "window_rad", "window_cells", "search_refine_rounds", "rounds"}
+         "window_rad", "window_cells", "search_refine_rounds", "rounds", "maxpush_directions_deg"}
+PAPER_DIRECTIONS_DEG = (0.0, -45.0, -90.0, -135.0, 180.0)
 
 
 @dataclass(frozen=True)
@@ -52,6 +60,8 @@ class RefineConfig:
     window_cells: tuple[int, int] = (5, 5)
     search_refine_rounds: int = 1
     rounds: int = 2
+    maxpush_directions_deg: tuple[float, ...] = PAPER_DIRECTIONS_DEG
+    """Directions of the max-push check before and after (empty: no check)."""
 
 
 @dataclass
@@ -101,7 +111,23 @@ def load_refine_config(path: str | Path) -> RefineConfig:
     return RefineConfig(str(raw["strategy"]), str(raw["table"]), str(raw["domains"]),
                         str(raw.get("variant", "nominal")), float(raw.get("duration_s", 0.2)),
                         _range(raw["fx_n"], "fx_n"), _range(raw["fy_n"], "fy_n"),
-                        window, cells, int(raw.get("search_refine_rounds", 1)), rounds)  # type: ignore[arg-type]
+                        window, cells, int(raw.get("search_refine_rounds", 1)), rounds,  # type: ignore[arg-type]
+                        _directions(raw.get("maxpush_directions_deg", PAPER_DIRECTIONS_DEG)))
+
+
+def _directions(raw: object) -> tuple[float, ...]:
+    """``maxpush_directions_deg``: a list of angles in [-180, 180] degrees."""
+    bad = SearchConfigError(f"maxpush_directions_deg: expected a list of angles in [-180, 180] "
+                            f"degrees, got {raw!r}")
+    if not isinstance(raw, (list, tuple)):
+        raise bad
+    try:
+        out = tuple(float(x) for x in raw)
+    except (TypeError, ValueError):
+        raise bad from None
+    if not all(-180.0 <= d <= 180.0 for d in out):
+        raise bad
+    return out
 
 
 def domain_mask(domains: Domains, strategy: str, points_n: np.ndarray) -> np.ndarray:
@@ -137,11 +163,13 @@ def _window(centre: float, half: float, count: int) -> tuple[float, ...]:
 
 def refine(config: RefineConfig, out_dir: Path, executor: Executor,
            on_trial: Callable[[dict], None] | None = None,
-           on_round: Callable[[RoundResult], None] | None = None) -> list[RoundResult]:
+           on_round: Callable[[RoundResult], None] | None = None,
+           on_check: Callable[[dict], None] | None = None) -> list[RoundResult]:
     """Verify, refine at the failure centroids and verify again (module docstring).
 
     Writes ``table_round_K.json`` (the table verified in round K), ``round_K.png`` (its
-    verification map, Fig. 4) and ``rounds.json`` after every round, ``table.json`` and
+    verification map, Fig. 4) and ``rounds.json`` after every round, ``table.json``, the
+    max-push check's ``maxpush.json`` (``on_check`` gets each direction's result) and
     ``report.md`` at the end; returns the rounds, the last verified with the final table.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -164,26 +192,56 @@ def refine(config: RefineConfig, out_dir: Path, executor: Executor,
                              [bool(r["recovered"]) for r in records])
         rounds.append(result)
         _save_rounds(out_dir, rounds)
-        if result.failures and k < config.rounds:
+        if result.failures:
             ok = np.zeros(len(grid), dtype=bool)
             ok[in_domain] = result.recovered
             shape = (len(config.fx_n), len(config.fy_n))
             result.centroids_n = failure_centroids(config.fx_n, config.fy_n, in_domain.reshape(shape),
                                                    ok.reshape(shape))
-            table = _add_samples(table, result, config, executor, on_trial)
+            if k < config.rounds:
+                table = _add_samples(table, result, config, executor, on_trial)
             _save_rounds(out_dir, rounds)
         if on_round is not None:
             on_round(result)
         if not result.failures or k == config.rounds or not any(a["found"] for a in result.added):
             break
     table.save(out_dir / "table.json")
-    (out_dir / "report.md").write_text(report(config, rounds))
+    check = []
+    if config.maxpush_directions_deg:
+        changed = len(table.samples) != len(ControlTable.load(rounds[0].table).samples)
+        check = maxpush_check(config, domains, Path(rounds[0].table),
+                              out_dir / "table.json" if changed else None, executor, on_check)
+        (out_dir / "maxpush.json").write_text(json.dumps(check, indent=2) + "\n")
+    (out_dir / "report.md").write_text(report(config, rounds, check))
     return rounds
 
 
-def report(config: RefineConfig, rounds: list[RoundResult]) -> str:
+def maxpush_check(config: RefineConfig, domains: Domains, before_table: Path,
+                  after_table: Path | None, executor: Executor,
+                  progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """Per direction of ``config.maxpush_directions_deg``: the strategy's max push
+    (:func:`pushlab.search.maxpush.maxpush`, above the lower strategy's max of
+    ``domains`` in that direction, 0 where it has none) with ``before_table`` and with
+    ``after_table`` (None: the refinement added nothing, the same numbers)."""
+    directions = list(config.maxpush_directions_deg)
+    lower = [n for n in ORDER[:ORDER.index(config.strategy)] if n in domains.points]
+    points = {p.direction_deg: p.max_impulse_kgms for p in domains.points[lower[-1]]} if lower else {}
+    floors = [float(points.get(d, 0.0)) for d in directions]
+
+    def measure(table: Path) -> list[dict]:
+        return maxpush(config.strategy, directions, variant=config.variant,
+                       duration_s=config.duration_s, options={"table": str(table)},
+                       floors_kgms=floors, executor=executor, progress=progress)
+
+    before = measure(before_table)
+    after = before if after_table is None else measure(after_table)
+    return [{"direction_deg": d, "floor_kgms": f, "before": b, "after": a}
+            for d, f, b, a in zip(directions, floors, before, after, strict=True)]
+
+
+def report(config: RefineConfig, rounds: list[RoundResult], check: list[dict] | None = None) -> str:
     """Markdown: per round the domain points verified, recovered and the samples added;
-    then what remains (the last round's failures)."""
+    then what remains (the last round's failures) and the max-push check, if any."""
     lines = [f"# Refinement of {config.table} ({config.strategy}, {config.variant})", "",
              f"Verification grid: fx {config.fx_n[0]:g}..{config.fx_n[-1]:g} N, fy {config.fy_n[0]:g}.."
              f"{config.fy_n[-1]:g} N, points inside Ω({config.strategy}) of {config.domains}.", "",
@@ -206,7 +264,39 @@ def report(config: RefineConfig, rounds: list[RoundResult]) -> str:
         lines.append(f"{len(remaining)} of {len(last.points_n)} domain points still fail with "
                      f"table_round_{last.round}.json ({why}):")
         lines += [f"- ({fx:+.0f}, {fy:+.0f}) N" for fx, fy in remaining]
+    if check:
+        lines += ["", *_check_lines(check, rounds[0].table)]
     return "\n".join(lines) + "\n"
+
+
+def max_push_cell(result: dict) -> str:
+    """A max-push result as "max (robust)" [kg m/s], or "none" when nothing above its
+    floor recovered."""
+    if result["max_impulse_kgms"] <= 0.0:
+        return "none"
+    return f"{result['max_impulse_kgms']:.2f} ({result['robust_max_impulse_kgms']:.2f})"
+
+
+def _check_lines(check: list[dict], before_table: str) -> list[str]:
+    """The max-push check as a Markdown table, and the directions where it fell."""
+    cell = max_push_cell
+    lines = ["## Max push before and after (kg m/s, robust in brackets; maxpush.json)", "",
+             f"Measured above the floor, the lower strategy's max, with {Path(before_table).name} "
+             "and with table.json.", "",
+             "| direction [deg] | floor | before | after |", "| --- | --- | --- | --- |"]
+    lines += [f"| {c['direction_deg']:g} | {c['floor_kgms']:.2f} | {cell(c['before'])} | {cell(c['after'])} |"
+              for c in check]
+    fell = [c for c in check if c["after"]["max_impulse_kgms"] < c["before"]["max_impulse_kgms"]
+            or c["after"]["robust_max_impulse_kgms"] < c["before"]["robust_max_impulse_kgms"]]
+    lines.append("")
+    if fell:
+        lines.append("Lower after the refinement (the spline is global: a sample added for one "
+                     "push moves the controls of others): "
+                     + ", ".join(f"{c['direction_deg']:g}° {cell(c['before'])} -> {cell(c['after'])}"
+                                 for c in fell) + ".")
+    else:
+        lines.append("No direction's max push is lower after the refinement.")
+    return lines
 
 
 def _add_samples(table: ControlTable, result: RoundResult, config: RefineConfig, executor: Executor,
