@@ -208,7 +208,7 @@ def refine(config: RefineConfig, out_dir: Path, executor: Executor,
     table.save(out_dir / "table.json")
     check = []
     if config.maxpush_directions_deg:
-        changed = len(table.samples) != len(ControlTable.load(rounds[0].table).samples)
+        changed = any(a["found"] for r in rounds for a in r.added)
         check = maxpush_check(config, domains, Path(rounds[0].table),
                               out_dir / "table.json" if changed else None, executor, on_check)
         (out_dir / "maxpush.json").write_text(json.dumps(check, indent=2) + "\n")
