@@ -20,6 +20,7 @@ from rich.console import Console
 from rich.table import Table
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  rich_markup_mode=None,
                   help="pushlab: humanoid push-recovery laboratory (Yin & van de Panne 2007).")
 err = Console(stderr=True)
 
@@ -375,7 +376,8 @@ def bench(
             typer.echo(f"{key}: {value}")
 
 
-rl_app = typer.Typer(no_args_is_help=True, help="The learned baseline: PPO training and evaluation.")
+rl_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                     help="The learned baseline: PPO training and evaluation.")
 app.add_typer(rl_app, name="rl")
 
 

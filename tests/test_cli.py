@@ -109,3 +109,12 @@ def test_a_missing_control_table_exits_2_naming_it(tmp_path, monkeypatch, capsys
 def test_bench_refuses_an_unknown_strategy() -> None:
     out = _run("bench", "--strategy", "flail")
     assert out.returncode == 2 and "flail" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_help_shows_the_units_in_brackets() -> None:
+    """Option help names units as [deg], [kg m/s], [s]; rich markup must not eat them."""
+    out = _run("trial", "--help")
+    assert out.returncode == 0, out.stderr
+    text = " ".join(out.stdout.split())
+    for unit in ("[deg]", "[kg m/s]", "[s]", "[rad]", "[N]"):
+        assert unit in text, unit
