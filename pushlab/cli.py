@@ -20,7 +20,7 @@ from rich.console import Console
 from rich.table import Table
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  rich_markup_mode=None,
+                  rich_markup_mode="markdown",
                   help="pushlab: humanoid push-recovery laboratory (Yin & van de Panne 2007).")
 err = Console(stderr=True)
 
@@ -376,7 +376,7 @@ def bench(
             typer.echo(f"{key}: {value}")
 
 
-rl_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+rl_app = typer.Typer(no_args_is_help=True, rich_markup_mode="markdown",
                      help="The learned baseline: PPO training and evaluation.")
 app.add_typer(rl_app, name="rl")
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -115,6 +116,6 @@ def test_help_shows_the_units_in_brackets() -> None:
     """Option help names units as [deg], [kg m/s], [s]; rich markup must not eat them."""
     out = _run("trial", "--help")
     assert out.returncode == 0, out.stderr
-    text = " ".join(out.stdout.split())
+    text = " ".join(re.sub("[│╭╮╰╯─]", " ", out.stdout).split())
     for unit in ("[deg]", "[kg m/s]", "[s]", "[rad]", "[N]"):
         assert unit in text, unit
