@@ -98,7 +98,7 @@ def refine(
     """Verify a step-control table over its domain and add samples at the failure
     regions' centroids until the domain recovers or the round limit (paper V, Fig. 4)."""
     from pushlab.campaign.executor import make_executor
-    from pushlab.search.refine import load_refine_config, max_push_cell
+    from pushlab.search.refine import kept_round, load_refine_config, max_push_cell
     from pushlab.search.refine import refine as run_refine
 
     cfg = _read_config(config, load_refine_config)
@@ -133,6 +133,7 @@ def refine(
             check.add_row(f"{c['direction_deg']:g}", f"{c['floor_kgms']:.2f}",
                           max_push_cell(c["before"]), max_push_cell(c["after"]))
         Console().print(check)
+    err.print(f"table.json is table_round_{kept_round(rounds).round}.json (the fewest failures)")
     err.print(f"wrote {out / 'report.md'}, {out / 'table.json'}, the round maps"
               + (f" and {check_path}" if cfg.maxpush_directions_deg else ""))
 

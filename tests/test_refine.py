@@ -125,6 +125,26 @@ def test_the_report_names_the_directions_whose_max_push_the_refinement_lowered()
     assert "Max push before and after" not in report(config, rounds)
 
 
+def test_the_refinement_keeps_the_round_with_the_fewest_failures() -> None:
+    """A round whose samples fail more grid points than they repair is not kept; of
+    equal rounds the earliest (the fewer samples) is."""
+    from pushlab.search.refine import RefineConfig, RoundResult, kept_round, report
+
+    def round_(k: int, recovered: list[bool]) -> RoundResult:
+        return RoundResult(k, f"out/table_round_{k}.json", [(50.0 * i, 0.0) for i in range(4)],
+                           recovered)
+
+    worse = [round_(0, [True, False, False, True]), round_(1, [True, True, False, True]),
+             round_(2, [False, True, False, False])]
+    assert kept_round(worse).round == 1
+    text = report(RefineConfig("single-step", "t.json", "d.json", fx_n=(0.0,), fy_n=(0.0,)), worse)
+    assert "table.json is table_round_1.json" in text
+    assert "1 of 4 domain points still fail with table_round_1.json" in text
+    assert "- (+100, +0) N" in text.split("What remains")[1]
+    equal = [round_(0, [True, False, True, True]), round_(1, [False, True, True, True])]
+    assert kept_round(equal).round == 0
+
+
 def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: Path) -> None:
     """The table's only sample (for a 40 kg m/s push) steps too far inward for a forward
     30 kg m/s push (150 N, inside Ω(single-step)): it fails; the search around it finds
@@ -153,6 +173,7 @@ def test_a_refinement_round_repairs_the_failing_push_at_its_centroid(tmp_path: P
     assert [r["failures"] for r in saved] == [1, 0]
     assert {p.name for p in out.glob("round_*.png")} == {"round_0.png", "round_1.png"}
     assert "Every grid point of the domain recovers" in (out / "report.md").read_text()
+    assert "table.json is table_round_1.json" in (out / "report.md").read_text()
     # the max-push check, above H(hip)'s 20 kg m/s: 30 kg m/s lies on its 5 kg m/s grid
     # and failed with the starting table, so that table's robust max is below it
     (check,) = json.loads((out / "maxpush.json").read_text())

@@ -170,7 +170,8 @@ def refine(config: RefineConfig, out_dir: Path, executor: Executor,
     Writes ``table_round_K.json`` (the table verified in round K), ``round_K.png`` (its
     verification map, Fig. 4) and ``rounds.json`` after every round, ``table.json``, the
     max-push check's ``maxpush.json`` (``on_check`` gets each direction's result) and
-    ``report.md`` at the end; returns the rounds, the last verified with the final table.
+    ``report.md`` at the end; returns the rounds. ``table.json`` is the table of
+    :func:`kept_round`, which the max-push check measures against the starting one.
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     domains = Domains.load(config.domains)
@@ -205,15 +206,23 @@ def refine(config: RefineConfig, out_dir: Path, executor: Executor,
             on_round(result)
         if not result.failures or k == config.rounds or not any(a["found"] for a in result.added):
             break
-    table.save(out_dir / "table.json")
+    kept = kept_round(rounds)
+    ControlTable.load(kept.table).save(out_dir / "table.json")
     check = []
     if config.maxpush_directions_deg:
-        changed = any(a["found"] for r in rounds for a in r.added)
         check = maxpush_check(config, domains, Path(rounds[0].table),
-                              out_dir / "table.json" if changed else None, executor, on_check)
+                              out_dir / "table.json" if kept.round > 0 else None, executor, on_check)
         (out_dir / "maxpush.json").write_text(json.dumps(check, indent=2) + "\n")
     (out_dir / "report.md").write_text(report(config, rounds, check))
     return rounds
+
+
+def kept_round(rounds: list[RoundResult]) -> RoundResult:
+    """The round whose table the refinement keeps as ``table.json``: the fewest failures
+    on the verification grid, the earliest of equals. A round's samples can fail more
+    grid points than they repair (the spline is global), and a table that verifies no
+    better than an earlier one has only changed the controls elsewhere."""
+    return min(rounds, key=lambda r: (r.failures, r.round))
 
 
 def maxpush_check(config: RefineConfig, domains: Domains, before_table: Path,
@@ -251,18 +260,20 @@ def report(config: RefineConfig, rounds: list[RoundResult], check: list[dict] | 
         found = sum(a["found"] for a in r.added)
         lines.append(f"| {r.round} | {len(r.points_n)} | {len(r.points_n) - r.failures} | "
                      f"{len(r.centroids_n)} | {len(r.added)} | {found} | round_{r.round}.png |")
-    last = rounds[-1]
-    remaining = [p for p, ok in zip(last.points_n, last.recovered, strict=True) if not ok]
-    lines += ["", "## What remains", ""]
-    if not last.points_n:
+    last, kept = rounds[-1], kept_round(rounds)
+    remaining = [p for p, ok in zip(kept.points_n, kept.recovered, strict=True) if not ok]
+    lines += ["", "## What remains", "",
+              f"table.json is table_round_{kept.round}.json, the table with the fewest failures on "
+              "the grid (the earliest of equals).", ""]
+    if not kept.points_n:
         lines.append("No grid point lies inside the domain.")
     elif not remaining:
-        lines.append(f"Every grid point of the domain recovers with table_round_{last.round}.json.")
+        lines.append(f"Every grid point of the domain recovers with table_round_{kept.round}.json.")
     else:
         why = ("no new sample recovered its centroid push" if last.added and not any(
             a["found"] for a in last.added) else f"round limit {config.rounds}")
-        lines.append(f"{len(remaining)} of {len(last.points_n)} domain points still fail with "
-                     f"table_round_{last.round}.json ({why}):")
+        lines.append(f"{len(remaining)} of {len(kept.points_n)} domain points still fail with "
+                     f"table_round_{kept.round}.json ({why}):")
         lines += [f"- ({fx:+.0f}, {fy:+.0f}) N" for fx, fy in remaining]
     if check:
         lines += ["", *_check_lines(check, rounds[0].table)]
