@@ -139,10 +139,12 @@ class HipStrategy(AnkleStrategy):
         if self._phase == "yield":
             fade = float(np.clip(1.0 - (pitch - self._pitch_ref) / TRUNK_PITCH_RANGE_RAD, 0, 1))
         d, ix = state.data, state.ix
-        f3 = np.array([force[0], force[1], 0.0])
-        axes, anchors = d.xaxis[ix.joint_slice], d.xanchor[ix.joint_slice]
-        for side in range(len(N.SIDES)):
-            tau_v = np.cross(state.com - anchors[self._ankle_flex[side]], f3) * share[side]
-            hip = self._hip_flex[side]
-            tau[hip] = self.synergy * fade * float(axes[hip] @ tau_v)
+        r = state.com - d.xanchor[ix.joint_slice][self._ankle_flex]
+        axes = d.xaxis[ix.joint_slice][self._hip_flex]
+        fx, fy = force[0], force[1]
+        # r × (fx, fy, 0) by components, per stance leg (np.cross is slow on 3-vectors)
+        tau_v = np.column_stack([-r[:, 2] * fy, r[:, 2] * fx, r[:, 0] * fy - r[:, 1] * fx])
+        tau_v *= share[:, None]
+        along = axes[:, 0] * tau_v[:, 0] + axes[:, 1] * tau_v[:, 1] + axes[:, 2] * tau_v[:, 2]
+        tau[self._hip_flex] = self.synergy * fade * along
         return tau
