@@ -106,7 +106,10 @@ touchdown a stiff roll hold no longer pushes a lone stance foot outward, and the
 single-support roll let the pelvis sag ~25° over the front leg (trunk past the 20°
 limit). The waist takes no yaw then, so it untwists."""
 LEVEL_FEET_PHASES = ("damp", "shift", "upright")
-"""Phases in which both ankles servo their soles level in the world."""
+"""Phases in which both ankles servo their soles level in the world. In Phase 3 the servo
+takes the place of the planner's ankle angles (:mod:`pushlab.control.planner`), which
+level the soles for the feet as they were at the switch; blending to those instead, the
+38-push probe set's double step recovered 24 pushes instead of 27 (single step: 34 both)."""
 HEIGHT_OMEGA_RADPS = 3.0
 """Phases 2-3 with both feet down hold the CoM at its touchdown height with a critically
 damped spring of this natural frequency (the static mapping left the height to the
