@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import asdict
 from pathlib import Path
 from typing import Annotated, TypeVar
 
@@ -47,16 +46,29 @@ def search_steps(
     config: Annotated[Path, typer.Argument(help="Search YAML (e.g. configs/search_steps.yaml).")],
     out: Annotated[Path, typer.Option(callback=output_path, help="Control table to write (JSON).")],
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
+    extend: Annotated[Path | None, typer.Option(
+        help="Control table to extend: its samples are kept, the config's pushes it lacks "
+             "are searched and added.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the samples as JSON.")] = False,
 ) -> None:
     """Find the most robust step controls (θs, θl) per sample push and save the table."""
     from pushlab.campaign.executor import make_executor
     from pushlab.search.controls import ControlTable
-    from pushlab.search.steps import load_config, trials_per_push
+    from pushlab.search.steps import SearchConfigError, has_push, load_config, table_of, trials_per_push
     from pushlab.search.steps import search_steps as run_search
 
     cfg = _read_config(config, load_config)
-    total = sum(trials_per_push(g, cfg.refine_rounds) * len(g.impulses_kgms) for g in cfg.samples)
+    base = None
+    if extend is not None:
+        try:
+            base = ControlTable.load(extend)
+            table_of(cfg, [], base)
+        except (OSError, ValueError, KeyError) as e:
+            message = str(e) if isinstance(e, SearchConfigError) else f"cannot read it: {e}"
+            raise BadInput(f"--extend {extend}: {message}") from None
+    todo = [(g, i) for g in cfg.samples for i in g.impulses_kgms
+            if base is None or not has_push(base, g.direction_deg, i)]
+    total = sum(trials_per_push(g, cfg.refine_rounds) for g, _ in todo)
     rows: list[tuple] = []
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[found]} pushes with controls"), TimeRemainingColumn())
@@ -67,10 +79,11 @@ def search_steps(
             """Keep every finished push: the table so far is saved after each one."""
             rows.append((cell, sample))
             found = [s for _, s in rows if s is not None]
-            ControlTable(cfg.strategy, cfg.variant, found, asdict(cfg)).save(out)
+            table_of(cfg, found, base).save(out)
             bar.update(task, found=len(found))
 
-        table, _ = run_search(cfg, pool, on_trial=lambda _: bar.advance(task), on_push=on_push)
+        table, _ = run_search(cfg, pool, on_trial=lambda _: bar.advance(task), on_push=on_push,
+                              base=base)
     path = table.save(out)
     if as_json:
         _emit_json([s.__dict__ for s in table.samples])

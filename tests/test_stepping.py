@@ -175,3 +175,40 @@ def test_search_steps_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path
     out = tmp_path / "table.json"
     code, stderr = run_cli("search-steps", str(path), "--out", str(out))
     assert code == 2 and not out.exists() and "impulses_kgms" in stderr
+
+
+def test_search_steps_extends_a_table_with_the_pushes_it_lacks(tmp_path: Path) -> None:
+    """--extend keeps the table's samples, searches only the config's pushes it lacks and
+    records the extension; a push the table has is not simulated again."""
+    from pushlab.search.controls import ControlSample
+    from pushlab.search.steps import search_steps
+
+    kept = ControlSample(180.0, 20.0, (-0.28, 0.0), (-0.3, 0.2), 0.5, 9)
+    base = ControlTable("single-step", "nominal", [kept], {"note": "the starting search"})
+    config = tmp_path / "extend.yaml"
+    config.write_text("refine_rounds: 0\nsamples:\n"
+                      "  - {direction_deg: 180, impulses_kgms: [20], theta_s_rad: [-0.4, -0.2, 2], "
+                      "theta_l_rad: [0.1, 0.3, 2]}\n"
+                      f"  - {{direction_deg: 0, impulses_kgms: [{FORWARD_KGMS}], "
+                      "theta_s_rad: [0.3, 0.35, 2], theta_l_rad: [0.2, 0.25, 2]}\n")
+    trials: list[dict] = []
+    table, grids = search_steps(load_config(config), InlineExecutor(), on_trial=trials.append, base=base)
+    assert len(trials) == 4 and [g.direction_deg for g in grids] == [0.0]
+    assert table.samples[0] == kept and len(table.samples) == 2
+    new = table.samples[1]
+    assert (new.direction_deg, new.impulse_kgms) == (0.0, FORWARD_KGMS)
+    assert table.search["note"] == "the starting search"
+    (record,) = table.search["extensions"]
+    assert [s["direction_deg"] for s in record["added"]] == [0.0]
+    assert _trial(new.controls_rad).record["recovered"]
+
+
+def test_search_steps_refuses_to_extend_another_strategys_table(tmp_path: Path, run_cli) -> None:
+    other = ControlTable("double-step", "nominal", []).save(tmp_path / "double.json")
+    config = tmp_path / "extend.yaml"
+    config.write_text("samples:\n  - {direction_deg: 0, impulses_kgms: [30], theta_s_rad: [0.3, 0.35, 2], "
+                      "theta_l_rad: [0.2, 0.25, 2]}\n")
+    out = tmp_path / "table.json"
+    code, stderr = run_cli("search-steps", str(config), "--out", str(out), "--extend", str(other))
+    assert code == 2 and not out.exists()
+    assert "double-step" in stderr and "single-step" in stderr and len(stderr.strip().splitlines()) == 1

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -172,13 +172,20 @@ def trials_per_push(grid: SampleGrid, refine_rounds: int) -> int:
 def search_steps(config: StepSearchConfig, executor: Executor,
                  on_trial: Callable[[dict], None] | None = None,
                  on_push: Callable[[CellResult, ControlSample | None], None] | None = None,
-                 ) -> tuple[ControlTable, list[CellResult]]:
+                 base: ControlTable | None = None) -> tuple[ControlTable, list[CellResult]]:
     """Search every sample push of ``config``; the control table of the pushes that have
-    a recovering cell, and every push's coarse grid."""
+    a recovering cell, and every push's coarse grid.
+
+    With ``base`` the table is ``base`` extended by the samples found (:func:`extended`),
+    and pushes ``base`` already has are not searched: the spline cannot take two samples
+    at one velocity.
+    """
     samples: list[ControlSample] = []
     grids: list[CellResult] = []
     for grid in config.samples:
         for impulse in grid.impulses_kgms:
+            if base is not None and has_push(base, grid.direction_deg, impulse):
+                continue
             sample, coarse = search_push(executor, config.strategy, config.variant, grid.direction_deg,
                                          impulse, grid.theta_s_rad, grid.theta_l_rad,
                                          config.refine_rounds, on_trial)
@@ -187,5 +194,25 @@ def search_steps(config: StepSearchConfig, executor: Executor,
                 samples.append(sample)
             if on_push is not None:
                 on_push(coarse, sample)
-    table = ControlTable(config.strategy, config.variant, samples, asdict(config))
-    return table, grids
+    return table_of(config, samples, base), grids
+
+
+def has_push(table: ControlTable, direction_deg: float, impulse_kgms: float) -> bool:
+    """``table`` has a sample for this push."""
+    return any(abs(s.direction_deg - direction_deg) < 1e-6 and abs(s.impulse_kgms - impulse_kgms) < 1e-6
+               for s in table.samples)
+
+
+def table_of(config: StepSearchConfig, samples: list[ControlSample],
+             base: ControlTable | None = None) -> ControlTable:
+    """The table a search makes: its samples with the config that found them, or ``base``
+    with them added and the config appended to ``base.search["extensions"]``."""
+    if base is None:
+        return ControlTable(config.strategy, config.variant, samples, asdict(config))
+    if (base.strategy, base.variant) != (config.strategy, config.variant):
+        raise SearchConfigError(f"the table to extend is for {base.strategy} on {base.variant}, "
+                                f"the config searches {config.strategy} on {config.variant}")
+    history = [*base.search.get("extensions", []),
+               {"config": asdict(config), "added": [asdict(s) for s in samples]}]
+    return replace(base, samples=[*base.samples, *samples],
+                   search=base.search | {"extensions": history})
