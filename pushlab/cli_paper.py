@@ -62,12 +62,12 @@ def search_steps(
     if extend is not None:
         try:
             base = ControlTable.load(extend)
-            table_of(cfg, [], base)
+            table_of(cfg, [], base)  # refuses a table of another strategy or variant
         except (OSError, ValueError, KeyError) as e:
             message = str(e) if isinstance(e, SearchConfigError) else f"cannot read it: {e}"
             raise BadInput(f"--extend {extend}: {message}") from None
     todo = [(g, i) for g in cfg.samples for i in g.impulses_kgms
-            if base is None or not has_push(base, g.direction_deg, i)]
+            if base is None or not has_push(base.samples, g.direction_deg, i)]
     total = sum(trials_per_push(g, cfg.refine_rounds) for g, _ in todo)
     rows: list[tuple] = []
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),

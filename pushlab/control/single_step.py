@@ -109,7 +109,8 @@ LEVEL_FEET_PHASES = ("damp", "shift", "upright")
 """Phases in which both ankles servo their soles level in the world. In Phase 3 the servo
 takes the place of the planner's ankle angles (:mod:`pushlab.control.planner`), which
 level the soles for the feet as they were at the switch; blending to those instead, the
-38-push probe set's double step recovered 24 pushes instead of 27 (single step: 34 both)."""
+38-push probe set's double step recovered 24 pushes instead of 27 (single step: 34 both,
+with the single-step table then shipped)."""
 HEIGHT_OMEGA_RADPS = 3.0
 """Phases 2-3 with both feet down hold the CoM at its touchdown height with a critically
 damped spring of this natural frequency (the static mapping left the height to the

@@ -35,7 +35,7 @@ from pushlab.campaign.plots import success_map
 from pushlab.search.controls import ControlSample, ControlTable
 from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
 from pushlab.search.maxpush import maxpush
-from pushlab.search.steps import SearchConfigError, read_mapping, search_push
+from pushlab.search.steps import SearchConfigError, has_push, read_mapping, search_push
 from pushlab.sim.push import PushSpec, polar_force
 from pushlab.sim.trial import TrialSpec
 
@@ -319,8 +319,7 @@ def _add_samples(table: ControlTable, result: RoundResult, config: RefineConfig,
     for centroid in result.centroids_n:
         direction, impulse = force_push(centroid, config.duration_s)
         entry = {"force_n": list(centroid), "direction_deg": direction, "impulse_kgms": impulse}
-        if any(abs(s.direction_deg - direction) < 1e-6 and abs(s.impulse_kgms - impulse) < 1e-6
-               for s in samples):
+        if has_push(samples, direction, impulse):
             result.added.append(entry | {"found": False, "controls_rad": None,
                                          "skipped": "the table already has a sample for this push"})
             continue

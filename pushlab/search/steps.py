@@ -184,7 +184,7 @@ def search_steps(config: StepSearchConfig, executor: Executor,
     grids: list[CellResult] = []
     for grid in config.samples:
         for impulse in grid.impulses_kgms:
-            if base is not None and has_push(base, grid.direction_deg, impulse):
+            if base is not None and has_push(base.samples, grid.direction_deg, impulse):
                 continue
             sample, coarse = search_push(executor, config.strategy, config.variant, grid.direction_deg,
                                          impulse, grid.theta_s_rad, grid.theta_l_rad,
@@ -197,10 +197,10 @@ def search_steps(config: StepSearchConfig, executor: Executor,
     return table_of(config, samples, base), grids
 
 
-def has_push(table: ControlTable, direction_deg: float, impulse_kgms: float) -> bool:
-    """``table`` has a sample for this push."""
+def has_push(samples: Iterable[ControlSample], direction_deg: float, impulse_kgms: float) -> bool:
+    """One of ``samples`` is for this push."""
     return any(abs(s.direction_deg - direction_deg) < 1e-6 and abs(s.impulse_kgms - impulse_kgms) < 1e-6
-               for s in table.samples)
+               for s in samples)
 
 
 def table_of(config: StepSearchConfig, samples: list[ControlSample],
