@@ -6,6 +6,8 @@
 # in front of the stance foot and land outside it. Its recovering cells form a narrow band,
 # about 0.075 rad wide, near theta_s 0.2-0.3, theta_l -0.225..-0.15 rad, which the base
 # config's 0.1 x 0.2 rad grid steps over; the grid here is 0.025 rad, then one refinement.
+# From 38 kg m/s (the medial step of the base sample at 35 recovers to 36): with samples
+# only at 38, 41 and 44 the spline overshot out of the band at 39-40 kg m/s.
 # The thin-plate spline is global: these samples pull c(v) at -45 and -135 deg away from
 # what recovered there (at -45 deg 55-60 kg m/s theta_l by 0.07-0.1 rad), so a sample
 # each above the base config's there pins the surface (the base config's grids).
