@@ -68,6 +68,10 @@ def search_steps(
             raise BadInput(f"--extend {extend}: {message}") from None
     todo = [(g, i) for g in cfg.samples for i in g.impulses_kgms
             if base is None or not has_push(base.samples, g.direction_deg, i)]
+    if base is not None and not todo:
+        base.save(out)
+        err.print(f"every push of {config} is in {extend} already: nothing to search; wrote it to {out}")
+        return
     total = sum(trials_per_push(g, cfg.refine_rounds) for g, _ in todo)
     rows: list[tuple] = []
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),

@@ -42,8 +42,10 @@ def run_cli(monkeypatch, capsys):
 
     def run(*args: str) -> tuple[int, str]:
         monkeypatch.setattr("sys.argv", ["pushlab", *args])
-        with pytest.raises(SystemExit) as e:
+        try:
             main()
-        return int(e.value.code or 0), capsys.readouterr().err
+        except SystemExit as e:
+            return int(e.code or 0), capsys.readouterr().err
+        return 0, capsys.readouterr().err
 
     return run

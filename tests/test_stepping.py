@@ -212,3 +212,17 @@ def test_search_steps_refuses_to_extend_another_strategys_table(tmp_path: Path, 
     code, stderr = run_cli("search-steps", str(config), "--out", str(out), "--extend", str(other))
     assert code == 2 and not out.exists()
     assert "double-step" in stderr and "single-step" in stderr and len(stderr.strip().splitlines()) == 1
+
+
+def test_extending_a_table_that_has_every_push_searches_nothing(tmp_path: Path, run_cli) -> None:
+    from pushlab.search.controls import ControlSample
+
+    kept = ControlSample(0.0, 30.0, (0.42, 0.0), (0.3, 0.2), 0.5, 9)
+    base = ControlTable("single-step", "nominal", [kept]).save(tmp_path / "base.json")
+    config = tmp_path / "extend.yaml"
+    config.write_text("samples:\n  - {direction_deg: 0, impulses_kgms: [30], theta_s_rad: [0.3, 0.35, 2], "
+                      "theta_l_rad: [0.2, 0.25, 2]}\n")
+    out = tmp_path / "table.json"
+    code, stderr = run_cli("search-steps", str(config), "--out", str(out), "--extend", str(base))
+    assert code == 0 and "nothing to search" in stderr
+    assert ControlTable.load(out) == ControlTable.load(base)
