@@ -176,7 +176,7 @@ def search_steps(config: StepSearchConfig, executor: Executor,
     """Search every sample push of ``config``; the control table of the pushes that have
     a recovering cell, and every push's coarse grid.
 
-    With ``base`` the table is ``base`` extended by the samples found (:func:`extended`),
+    With ``base`` the table is ``base`` extended by the samples found (:func:`table_of`),
     and pushes ``base`` already has are not searched: the spline cannot take two samples
     at one velocity.
     """
