@@ -54,7 +54,13 @@ def search_steps(
     """Find the most robust step controls (θs, θl) per sample push and save the table."""
     from pushlab.campaign.executor import make_executor
     from pushlab.search.controls import ControlTable
-    from pushlab.search.steps import SearchConfigError, has_push, load_config, table_of, trials_per_push
+    from pushlab.search.steps import (
+        SearchConfigError,
+        load_config,
+        pushes_to_search,
+        table_of,
+        trials_per_push,
+    )
     from pushlab.search.steps import search_steps as run_search
 
     cfg = _read_config(config, load_config)
@@ -66,8 +72,7 @@ def search_steps(
         except (OSError, ValueError, KeyError) as e:
             message = str(e) if isinstance(e, SearchConfigError) else f"cannot read it: {e}"
             raise BadInput(f"--extend {extend}: {message}") from None
-    todo = [(g, i) for g in cfg.samples for i in g.impulses_kgms
-            if base is None or not has_push(base.samples, g.direction_deg, i)]
+    todo = pushes_to_search(cfg, base)
     if base is not None and not todo:
         base.save(out)
         err.print(f"every push of {config} is in {extend} already: nothing to search; wrote it to {out}")

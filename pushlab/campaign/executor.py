@@ -13,12 +13,13 @@ import os
 import threading
 import traceback
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from pushlab.campaign.config import CampaignError
 from pushlab.campaign.logs import log_now, write_logs
+from pushlab.campaign.ordered import map_in_order
 from pushlab.search.maxpush import MP_START_METHOD, pin_blas_threads
 from pushlab.sim.trial import TrialSpec, error_record, run_trial
 
@@ -48,13 +49,7 @@ def run_in_order(executor: Executor, specs: list[TrialSpec],
                  on_trial: Callable[[dict], None] | None = None) -> list[dict]:
     """:func:`run_one` for every spec on ``executor``; the records in spec order,
     ``on_trial`` called with each as it finishes."""
-    futures = {executor.submit(run_one, spec): k for k, spec in enumerate(specs)}
-    records: list[dict] = [{}] * len(specs)
-    for future in as_completed(futures):
-        records[futures[future]] = future.result()
-        if on_trial is not None:
-            on_trial(records[futures[future]])
-    return records
+    return map_in_order(executor, run_one, specs, on_trial)
 
 
 class InlineExecutor(Executor):

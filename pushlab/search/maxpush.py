@@ -16,10 +16,11 @@ import math
 import multiprocessing as mp
 import os
 from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 
+from pushlab.campaign.ordered import map_in_order
 from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec
@@ -214,7 +215,7 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     if executor is not None:
-        return _run_jobs(executor, jobs, progress)
+        return map_in_order(executor, _call, jobs, progress)
     n_workers = min(workers or os.cpu_count() or 1, len(directions_deg))
     results: list[dict] = []
     if n_workers <= 1:
@@ -225,16 +226,9 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
         return results
     pin_blas_threads()
     with ProcessPoolExecutor(n_workers, mp_context=mp.get_context(MP_START_METHOD)) as pool:
-        return _run_jobs(pool, jobs, progress)
+        return map_in_order(pool, _call, jobs, progress)
 
 
-def _run_jobs(executor: Executor, jobs: list[Callable[[], dict]],
-              progress: Callable[[dict], None] | None) -> list[dict]:
-    """The jobs' results in order, reporting each to ``progress`` as it finishes."""
-    futures = {executor.submit(job): i for i, job in enumerate(jobs)}
-    by_index: dict[int, dict] = {}
-    for future in as_completed(futures):
-        by_index[futures[future]] = future.result()
-        if progress is not None:
-            progress(by_index[futures[future]])
-    return [by_index[i] for i in range(len(jobs))]
+def _call(job: Callable[[], dict]) -> dict:
+    """Run one bound job (module level, so a process pool can pickle it)."""
+    return job()

@@ -182,19 +182,24 @@ def search_steps(config: StepSearchConfig, executor: Executor,
     """
     samples: list[ControlSample] = []
     grids: list[CellResult] = []
-    for grid in config.samples:
-        for impulse in grid.impulses_kgms:
-            if base is not None and has_push(base.samples, grid.direction_deg, impulse):
-                continue
-            sample, coarse = search_push(executor, config.strategy, config.variant, grid.direction_deg,
-                                         impulse, grid.theta_s_rad, grid.theta_l_rad,
-                                         config.refine_rounds, on_trial)
-            grids.append(coarse)
-            if sample is not None:
-                samples.append(sample)
-            if on_push is not None:
-                on_push(coarse, sample)
+    for grid, impulse in pushes_to_search(config, base):
+        sample, coarse = search_push(executor, config.strategy, config.variant, grid.direction_deg,
+                                     impulse, grid.theta_s_rad, grid.theta_l_rad,
+                                     config.refine_rounds, on_trial)
+        grids.append(coarse)
+        if sample is not None:
+            samples.append(sample)
+        if on_push is not None:
+            on_push(coarse, sample)
     return table_of(config, samples, base), grids
+
+
+def pushes_to_search(config: StepSearchConfig,
+                     base: ControlTable | None = None) -> list[tuple[SampleGrid, float]]:
+    """The config's sample pushes (grid, impulse [kg m/s]) in order, less those ``base``
+    already has."""
+    return [(grid, impulse) for grid in config.samples for impulse in grid.impulses_kgms
+            if base is None or not has_push(base.samples, grid.direction_deg, impulse)]
 
 
 def has_push(samples: Iterable[ControlSample], direction_deg: float, impulse_kgms: float) -> bool:
