@@ -97,7 +97,7 @@ def _role_joint(role_name: str) -> tuple[str, str]:
 
 def bind_pose(pose: dict[str, float], swing_side: str) -> dict[str, float]:
     """Joint-name targets for a pose whose roles refer to ``swing_side``'s leg as swing."""
-    stance_side = "right" if swing_side == "left" else "left"
+    stance_side = N.other_side(swing_side)
     out: dict[str, float] = {}
     for role_name, value in pose.items():
         role, joint = _role_joint(role_name)

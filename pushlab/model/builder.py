@@ -60,7 +60,7 @@ def _collision_bits(body_name: str) -> tuple[int, int]:
     """(contype, conaffinity): everything touches the floor; legs also touch each other."""
     for side, bit in _LEG_COLLISION_BITS.items():
         if body_name.startswith(side) and body_name.split("_", 1)[1] in N.LEG_SEGMENTS:
-            other = _LEG_COLLISION_BITS["right" if side == "left" else "left"]
+            other = _LEG_COLLISION_BITS[N.other_side(side)]
             return bit, _FLOOR_BIT | other
     return _OTHER_BIT, _FLOOR_BIT
 

@@ -37,6 +37,11 @@ def side_name(side: str, segment: str) -> str:
     return f"{side}_{segment}"
 
 
+def other_side(side: str) -> str:
+    """``"right"`` for ``"left"`` and the reverse."""
+    return "right" if side == "left" else "left"
+
+
 @dataclass(frozen=True)
 class JointDef:
     """One hinge DoF: where it is, how it turns, how far, and how hard it can push."""
