@@ -9,9 +9,9 @@ variant: nominal
 refine_rounds: 1
 samples:
   - direction_deg: 0
-    impulses_kgms: [30, 40, 50]
-    theta_s_rad: [0.0, 0.6, 7]
-    theta_l_rad: [0.0, 0.5, 6]
+    impulses_kgms: [30, 40, 50, 55, 60, 65, 70]
+    theta_s_rad: [0.0, 0.7, 8]
+    theta_l_rad: [-0.4, 0.3, 8]
   - direction_deg: -45
     impulses_kgms: [30, 40]
     theta_s_rad: [-0.1, 0.5, 7]

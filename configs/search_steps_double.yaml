@@ -3,15 +3,16 @@
 # to the stepping foot (pushlab/control/trailing_step.py) and is not searched.
 # `pushlab search-steps configs/search_steps_double.yaml --out policies/double-step.json`.
 # The same sample pushes as configs/search_steps.yaml, on 5 x 5 grids around the cells the
-# single-step search found; one refinement round at half the spacing follows.
+# single-step search found (forward 5 x 8: the arm swing's forward cells run from theta_l
+# 0.3 at 30 kg m/s to -0.3 at 70); one refinement round at half the spacing follows.
 strategy: double-step
 variant: nominal
 refine_rounds: 1
 samples:
   - direction_deg: 0
-    impulses_kgms: [30, 40, 50]
-    theta_s_rad: [0.1, 0.5, 5]
-    theta_l_rad: [-0.1, 0.3, 5]
+    impulses_kgms: [30, 40, 50, 55, 60, 65, 70]
+    theta_s_rad: [0.2, 0.6, 5]
+    theta_l_rad: [-0.35, 0.35, 8]
   - direction_deg: -45
     impulses_kgms: [30, 40]
     theta_s_rad: [0.1, 0.5, 5]

@@ -27,3 +27,7 @@ samples:
     impulses_kgms: [36]
     theta_s_rad: [-0.8, 0.0, 7]
     theta_l_rad: [-0.3, 0.4, 6]
+  - direction_deg: 0
+    impulses_kgms: [46, 48]
+    theta_s_rad: [0.35, 0.55, 9]
+    theta_l_rad: [-0.05, 0.15, 9]

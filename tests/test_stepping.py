@@ -14,10 +14,12 @@ from pushlab.control import trailing_step as trailing
 from pushlab.control.planner import upright_pose
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.model import names as N
+from pushlab.model.builder import load
 from pushlab.model.params import HumanoidParams
 from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
 from pushlab.sim import queries as Q
+from pushlab.sim.index import ModelIndex
 from pushlab.sim.outcome import classify
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
@@ -226,3 +228,28 @@ def test_extending_a_table_that_has_every_push_searches_nothing(tmp_path: Path, 
     code, stderr = run_cli("search-steps", str(config), "--out", str(out), "--extend", str(base))
     assert code == 0 and "nothing to search" in stderr
     assert ControlTable.load(out) == ControlTable.load(base)
+
+
+def test_the_arms_swing_against_the_step_and_keep_the_stance_foot_from_spinning() -> None:
+    """Forward 58 kg m/s, a long step: the swinging leg's angular momentum about the
+    vertical goes into the stance foot, on its toes. With the arms swinging against the
+    legs (single_step.ARM_SWING_GAIN) the foot turns less than 0.6 of the way by
+    touchdown and the step recovers; with them held, it spins and lifts (a second step)."""
+    push = PushSpec(0.0, 58.0 / 0.2, 0.2)
+    runs = {gain: run_trial(TrialSpec("single-step", push, options={
+        "controls": (0.5, -0.15), "arm_swing_gain": gain})) for gain in (1.0, 0.0)}
+    yaw_deg = {}
+    for gain, result in runs.items():
+        episode, touchdown_s = result.episode, result.record["touchdowns"][0]["time_s"]
+        stance = N.SIDES.index(N.other_side(result.record["stepping_foot"]))
+        swing = episode.time_s <= touchdown_s
+        yaw = _yaw_rad(episode.xquat[swing, episode.info.foot_bodies[stance]])
+        yaw_deg[gain] = float(np.degrees(np.abs(yaw - yaw[0]).max()))
+        if gain:
+            ix = ModelIndex.of(load("nominal")[0])
+            shoulders = ix.qpos_adr[[ix.joint_index(N.side_name(s, "shoulder_flex")) for s in N.SIDES]]
+            swung = np.sign(episode.qpos[swing][-1, shoulders] - episode.qpos[0, shoulders])
+            assert swung[stance] == 1 and swung[1 - stance] == -1, swung
+    assert yaw_deg[1.0] < 0.6 * yaw_deg[0.0], yaw_deg
+    assert runs[1.0].record["recovered"] and runs[1.0].record["steps_taken"] == 1
+    assert not runs[0.0].record["recovered"]

@@ -23,10 +23,11 @@ Controls are looked up from the CoM velocity at reaction start in a
 (``controls``); pushes toward the left are served by mirroring the velocity (V).
 
 Departures (each documented at its constant or method): the PCG has a "reach" state
-that keeps the knee bent while the thigh swings forward; during swing the stance hip's
-yaw torque is capped near what a foot on its toes can hold and the rest goes to the
-waist (:func:`pushlab.control.torso.support_hip_torques`); with both feet down, Phases
-2 and 3 are solved as inverse dynamics with the feet as contacts
+that keeps the knee bent while the thigh swings forward; in the first step the arms
+swing against the legs (ARM_SWING_GAIN; the paper does not say what its arms do); during
+swing the stance hip's yaw torque is capped near what a foot on its toes can hold and the
+rest goes to the waist (:func:`pushlab.control.torso.support_hip_torques`); with both
+feet down, Phases 2 and 3 are solved as inverse dynamics with the feet as contacts
 (:mod:`pushlab.control.contact_qp`): the CoM acceleration of Eq. 1 (and a height hold),
 the pelvis held in the world (IV-B's joint-space PD let the trunk pitch over the front
 foot and carry the CoM past it) and the joint targets as the lowest task, both soles
@@ -122,6 +123,14 @@ carry the CoM from where Phase 2 stopped it to the planner's pelvis position (mo
 goal, over β3). Blending the angles alone, by the static mapping, straightened the front
 knee and drove the CoM back at 0.4 m/s with nothing to stop it; under the contact QP the
 blend is a posture task below the CoM and pelvis tasks (README "Stepping")."""
+ARM_SWING_GAIN = 1.0
+"""First step: each shoulder's flexion target moves opposite to its own side's hip, by
+this many radians per radian the swing hip has flexed from the stance pose (stance-side
+arm forward, swing-side arm back), as in human gait. The swinging leg's angular momentum
+about the vertical otherwise goes into the stance foot, which is on its toes: forward at
+58 kg m/s it spun 60° and slid 0.26 m outward, a second (stepped) landing. Measured on
+forward (θs, θl) grids at 0.05 rad (81 cells each): 60 kg m/s, 0 cells recovered without
+the arms, 4 at gain 0.5, 8 at 1.0, 6 at 1.5; at 1.0, 3 of 42 at 66 and 2 of 63 at 72."""
 TRAILING_PCG = "trailing_step"
 """The double step's second pass: ``configs/pcg/<name>.yaml``."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
@@ -137,8 +146,10 @@ class SteppingStrategy(StanceController):
 
     def __init__(self, q_stance: np.ndarray, controls: tuple[float, float] | None = None,
                  table: str | None = None, pcg: str = "single_step", steps: int = 1,
-                 params: HumanoidParams | None = None) -> None:
+                 params: HumanoidParams | None = None,
+                 arm_swing_gain: float = ARM_SWING_GAIN) -> None:
         super().__init__(q_stance)
+        self.arm_swing_gain = float(arm_swing_gain)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
         self.trailing_graph: PoseControlGraph | None = None
         self.trailing_lift_s = 0.0
@@ -234,7 +245,7 @@ class SteppingStrategy(StanceController):
                 return
             self._start_upright(state)
         if self._phase == "shift" and trailing.ready_to_lift(state, self._front()):
-            self.swing = "left" if self.swing == "right" else "right"
+            self.swing = N.other_side(self.swing)
             self.yaw = pelvis_yaw(state)
             self._start_swing(state)
 
@@ -306,7 +317,7 @@ class SteppingStrategy(StanceController):
         tau = (kp * (self.targets - state.q) - ix.kd * state.qdot)
         if self._phase.startswith("swing"):
             stance_only = (self.swing == "right", self.swing == "left")
-            stance = "left" if self.swing == "right" else "right"
+            stance = N.other_side(self.swing)
             cop = clip_to_sole(state, N.SIDES.index(stance), self._stance_cop(state),
                                STANCE_COP_MARGIN_M, state.ix.sole_mtp_x_m)
             split = split_for_cop(state, cop, feet_down=stance_only)
@@ -383,9 +394,10 @@ class SteppingStrategy(StanceController):
         (PCG value plus c) are the thigh's angles from vertical in the heading frame, so
         the pelvis's pitch and roll are added back; the swing ankle's flexion is the
         sole's pitch from level (0 keeps it level) and its inversion keeps it level.
-        The foot then lands where c points whatever the pelvis does, and flat. The other
-        joints keep the stance pose, or for the trailing step the angles they had at its
-        lift (the stance pose's straight knee would hop the lunging body).
+        The foot then lands where c points whatever the pelvis does, and flat. In the
+        first step the arms swing against the legs (ARM_SWING_GAIN). The other joints keep
+        the stance pose, or for the trailing step the angles they had at its lift (the
+        stance pose's straight knee would hop the lunging body).
         """
         targets = self.swing_base.copy()
         bound = bind_pose(pose, self.swing)
@@ -404,6 +416,11 @@ class SteppingStrategy(StanceController):
         foot_pose = pose.get("swing_ankle_flex", 0.0)
         targets[ankle_flex] = state.q[ankle_flex] - foot_pitch + foot_pose
         targets[ankle_inv] = state.q[ankle_inv] + sign * foot_roll
+        if self.steps_done == 0:
+            swing_flex_rad = state.q[hip_flex] - self.q_desired[hip_flex]
+            for arm_side, direction in ((side, -1.0), (N.other_side(side), 1.0)):
+                shoulder = idx(N.side_name(arm_side, "shoulder_flex"))
+                targets[shoulder] += direction * self.arm_swing_gain * swing_flex_rad
         return targets
 
     def _level_feet(self, state: SimState) -> None:
