@@ -14,12 +14,10 @@ from pushlab.control import trailing_step as trailing
 from pushlab.control.planner import upright_pose
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.model import names as N
-from pushlab.model.builder import load
 from pushlab.model.params import HumanoidParams
 from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
 from pushlab.sim import queries as Q
-from pushlab.sim.index import ModelIndex
 from pushlab.sim.outcome import classify
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial
@@ -246,9 +244,9 @@ def test_the_arms_swing_against_the_step_and_keep_the_stance_foot_from_spinning(
         yaw = _yaw_rad(episode.xquat[swing, episode.info.foot_bodies[stance]])
         yaw_deg[gain] = float(np.degrees(np.abs(yaw - yaw[0]).max()))
         if gain:
-            ix = ModelIndex.of(load("nominal")[0])
-            shoulders = ix.qpos_adr[[ix.joint_index(N.side_name(s, "shoulder_flex")) for s in N.SIDES]]
-            swung = np.sign(episode.qpos[swing][-1, shoulders] - episode.qpos[0, shoulders])
+            angles_rad = episode.qpos[:, 7:]  # after the free joint, in JOINT_NAMES order
+            shoulders = [N.JOINT_NAMES.index(N.side_name(s, "shoulder_flex")) for s in N.SIDES]
+            swung = np.sign(angles_rad[swing][-1, shoulders] - angles_rad[0, shoulders])
             assert swung[stance] == 1 and swung[1 - stance] == -1, swung
     assert yaw_deg[1.0] < 0.6 * yaw_deg[0.0], yaw_deg
     assert runs[1.0].record["recovered"] and runs[1.0].record["steps_taken"] == 1
