@@ -16,11 +16,11 @@ from pushlab.search.limits import (
     instant_impulse_kgms,
     limits,
     lipm_bound,
-    sole_corners_m,
     stance_support,
     zero_step_impulse_kgms,
 )
 from pushlab.sim.index import ModelIndex
+from pushlab.sim.queries import sole_corners_m
 from pushlab.sim.trial import settled_state
 
 G = 9.81

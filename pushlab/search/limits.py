@@ -60,19 +60,6 @@ ASSUMPTIONS = (
     "(N-step capturability, Koolen et al. 2012)")
 
 
-def sole_corners_m(model: mujoco.MjModel, data: mujoco.MjData, geom_ids: np.ndarray) -> np.ndarray:
-    """World xy [m] of the bottom-face corners of box geoms, (4 * len(geom_ids), 2)."""
-    corners = []
-    for g in geom_ids:
-        if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
-            raise ValueError(f"foot geom {model.geom(g).name!r} is not a box")
-        sx, sy, sz = model.geom_size[g]
-        local = np.array([[x, y, -sz] for x in (-sx, sx) for y in (-sy, sy)])
-        world = data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
-        corners.append(world[:, :2])
-    return np.concatenate(corners)
-
-
 def stance_support(variant: str = "nominal") -> tuple[np.ndarray, np.ndarray]:
     """CoM [m] (3,) and support polygon [m] (V, 2), counter-clockwise, of the settled stance.
 
@@ -84,7 +71,7 @@ def stance_support(variant: str = "nominal") -> tuple[np.ndarray, np.ndarray]:
                        mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_forward(model, data)
     ix = ModelIndex.of(model)
-    corners = sole_corners_m(model, data, np.concatenate(ix.foot_geoms))
+    corners = Q.sole_corners_m(model, data, np.concatenate(ix.foot_geoms))
     return Q.com_position(data, ix), corners[ConvexHull(corners).vertices]
 
 

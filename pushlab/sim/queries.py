@@ -107,6 +107,19 @@ def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     return pts[hull.vertices]
 
 
+def sole_corners_m(model: mujoco.MjModel, data: mujoco.MjData, geom_ids: np.ndarray) -> np.ndarray:
+    """World xy [m] of the bottom-face corners of box geoms, (4 * len(geom_ids), 2)."""
+    corners = []
+    for g in geom_ids:
+        if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
+            raise ValueError(f"foot geom {model.geom(g).name!r} is not a box")
+        sx, sy, sz = model.geom_size[g]
+        local = np.array([[x, y, -sz] for x in (-sx, sx) for y in (-sy, sy)])
+        world = data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
+        corners.append(world[:, :2])
+    return np.concatenate(corners)
+
+
 def capture_point(com: np.ndarray, com_vel: np.ndarray, gravity_mps2: float) -> np.ndarray:
     """Instantaneous capture point on the ground, x + ẋ/ω with ω = sqrt(g / z) [m].
 
