@@ -223,6 +223,8 @@ def maxpush(
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
     tol: Annotated[float, typer.Option(help="Bisection tolerance [kg m/s].")] = 1.0,
     grid: Annotated[float, typer.Option(help="Grid step of the robust check [kg m/s].")] = 5.0,
+    above: Annotated[str | None, typer.Option(
+        help="Measure above this strategy's robust max per direction (as `domains` does).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
 ) -> None:
     """Largest recovered impulse per direction (bisection) and its robust form (grid)."""
@@ -232,12 +234,21 @@ def maxpush(
 
     dirs = _parse_directions(directions)
     _check_names(strategy, variant)
+    if above is not None:
+        _check_names(above)
     _check_finite("--tol", tol, 0.0, strictly=True)
     _check_finite("--grid", grid, 0.0, strictly=True)
     with Progress(console=err, transient=True) as bar:
+        floors = None
+        if above is not None:
+            task = bar.add_task(f"maxpush {above}", total=len(dirs))
+            floors = [r["robust_max_impulse_kgms"] for r in run_maxpush(
+                above, dirs, variant=variant, workers=workers, tol_kgms=tol, grid_kgms=grid,
+                progress=lambda _: bar.advance(task))]
         task = bar.add_task(f"maxpush {strategy}", total=len(dirs))
         results = run_maxpush(strategy, dirs, variant=variant, workers=workers, tol_kgms=tol,
-                              grid_kgms=grid, progress=lambda _: bar.advance(task))
+                              grid_kgms=grid, progress=lambda _: bar.advance(task),
+                              floors_kgms=floors)
     if as_json:
         _emit_json(results)
         return

@@ -96,3 +96,11 @@ def test_maxpush_parallel_matches_serial() -> None:
         assert r["max_impulse_per_mass_mps"] == pytest.approx(r["max_impulse_kgms"] / mass_kg,
                                                               abs=1e-6)
         assert r["com_vel_at_push_end_mps"][0] < 0  # both pushes point backward
+
+
+def test_maxpush_cli_refuses_an_unknown_floor_strategy(run_cli) -> None:
+    """``--above`` names a strategy to measure above; an unknown one exits 2 with one line
+    naming it, before any trial runs."""
+    code, stderr = run_cli("maxpush", "--strategy", "double-step", "--above", "no-such-strategy")
+    assert code == 2
+    assert "no-such-strategy" in stderr and len(stderr.strip().splitlines()) == 1
