@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from pushlab.campaign.executor import InlineExecutor
+from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
 from pushlab.control.planner import upright_pose
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
@@ -20,6 +21,7 @@ from pushlab.search.steps import SearchConfigError, load_config, search_push
 from pushlab.sim import queries as Q
 from pushlab.sim.outcome import classify
 from pushlab.sim.push import PushSpec
+from pushlab.sim.state import SimState
 from pushlab.sim.trial import TrialSpec, run_trial
 
 FORWARD_KGMS = 30.0
@@ -98,6 +100,7 @@ def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched_
     logged = classify(trace_from_mcap(write_mcap(tmp_path / "double.mcap", result)))
     assert logged.recovered and logged.steps_taken == 2
     episode = result.episode
+    assert not any(name == "catch" for _, name, _ in episode.events)  # Phase 2 stops this one
     shift_s = next(t for t, name, _ in episode.events if name == "shift")
     lift = episode.phases.index(f"swing-{second['side']}")
     lift_step = int(np.argmax(episode.phase_id == lift))
@@ -111,6 +114,54 @@ def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched_
     landed = int(np.searchsorted(episode.time_s, second["time_s"]))
     standing_m, crouched_m = episode.com_m[0, 2], episode.com_m[landed, 2]
     assert episode.com_m[-1, 2] - crouched_m > (standing_m - crouched_m) / 3
+
+
+SIDEWAYS_KGMS = 40.0
+"""Beyond the hip strategy's sideways max (40.6 kg m/s at -90°, below it here only by the
+bisection's step) and the quiet double step's (none above it)."""
+
+
+@pytest.mark.parametrize("direction_deg", [-90.0, 90.0])
+def test_the_double_step_catches_a_sideways_fall_beyond_the_capture_point(direction_deg: float) -> None:
+    """Sideways the first step is the unloaded foot's, toward the other; at its touchdown the
+    capture point is already outside both feet, so the trailing foot is swung at once
+    (catch_step): it lands more than the quiet step's width beyond the first foot, outward
+    of the capture point at its landing, and the body stops there with two steps. Pushed
+    the other way, the feet land mirrored (within 2 cm)."""
+    sign = -1.0 if direction_deg < 0 else 1.0
+    push = PushSpec(direction_deg, SIDEWAYS_KGMS / 0.2, 0.2)
+    controls = (0.0, 0.25)
+    result = run_trial(TrialSpec("double-step", push, options={"controls": controls}))
+    record, episode = result.record, result.episode
+    assert record["recovered"] and record["steps_taken"] == 2, record["failure_reason"]
+    first, second = record["touchdowns"]
+    catch_s = next(t for t, name, _ in episode.events if name == "catch")
+    assert catch_s == pytest.approx(first["time_s"], abs=0.02)
+    beyond_m = sign * (second["position_m"][1] - first["position_m"][1])
+    assert beyond_m > trailing.WIDTH_M
+    landed = int(np.searchsorted(episode.time_s, second["time_s"]))
+    capture_y = episode.capture_point_m()[landed, 1]
+    assert sign * (second["position_m"][1] - capture_y) > 0.0
+    if sign > 0:
+        mirror = run_trial(TrialSpec("double-step", PushSpec(-direction_deg, push.force_n, 0.2),
+                                     options={"controls": controls})).record
+        assert mirror["recovered"]
+        for ours, theirs in zip(record["touchdowns"], mirror["touchdowns"], strict=True):
+            assert ours["side"] != theirs["side"]
+            assert ours["position_m"][0] == pytest.approx(theirs["position_m"][0], abs=0.02)
+            assert ours["position_m"][1] == pytest.approx(-theirs["position_m"][1], abs=0.02)
+
+
+def test_the_support_polygon_holds_the_standing_com_and_not_a_point_a_metre_ahead(
+        model, ix, settled) -> None:
+    """catch_step.outside_support_m on the settled stance: negative under the CoM, and a
+    metre ahead of it the distance to the toes' front edge."""
+    state = SimState(model, settled, ix)
+    com = state.com[:2]
+    assert catch.outside_support_m(state, com) < 0.0
+    toes_m = Q.sole_corners_m(model, settled, np.concatenate(ix.foot_geoms))[:, 0].max()
+    ahead = com + np.array([1.0, 0.0])
+    assert catch.outside_support_m(state, ahead) == pytest.approx(ahead[0] - toes_m, abs=0.01)
 
 
 def _yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:

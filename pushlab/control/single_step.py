@@ -15,8 +15,12 @@ foot and the trailing foot is brought next to it by the trailing graph
 (``configs/pcg/trailing_step.yaml``, :mod:`pushlab.control.trailing_step`); its touchdown
 starts a second Phase 2, then Phase 3. The paper's IV intro ("brings the trailing foot
 next to the stepping foot when returning to the upright posture") read as after the
-momentum is gone: a second swing straight after the first touchdown left the body on
-one foot at 0.8 m/s and failed in every cell.
+momentum is gone. When at the first touchdown the capture point already lies outside
+both feet, so that Phase 2 cannot stop the CoM, the second step is a catch instead: the
+trailing foot is unloaded and swung at once to the capture point predicted for its
+landing (:mod:`pushlab.control.catch_step`, ``configs/pcg/catch_step.yaml``). (A second
+swing straight after every first touchdown, an earlier reading, left the body on one
+foot at 0.8 m/s and failed in every cell.)
 
 Controls are looked up from the CoM velocity at reaction start in a
 :class:`~pushlab.search.controls.ControlTable` (``table``) or given explicitly
@@ -51,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
 from pushlab.control.ankle import StanceController, com_force
 from pushlab.control.contact_qp import WholeBodyGoal, double_support_torques
@@ -133,6 +138,8 @@ forward (θs, θl) grids at 0.05 rad (81 cells each): 60 kg m/s, 0 cells recover
 the arms, 4 at gain 0.5, 8 at 1.0, 6 at 1.5; at 1.0, 3 of 42 at 66 and 2 of 63 at 72."""
 TRAILING_PCG = "trailing_step"
 """The double step's second pass: ``configs/pcg/<name>.yaml``."""
+CATCH_PCG = "catch_step"
+"""The same pass taken at once when Phase 2 cannot stop the CoM (:mod:`catch_step`)."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
 POLICY_DIR = Path(__file__).resolve().parents[2] / "policies"
 """Shipped control tables: ``policies/<strategy>.json`` (made by ``pushlab search-steps``)."""
@@ -152,9 +159,12 @@ class SteppingStrategy(StanceController):
         self.arm_swing_gain = float(arm_swing_gain)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
         self.trailing_graph: PoseControlGraph | None = None
-        self.trailing_lift_s = 0.0
+        self.catch_graph: PoseControlGraph | None = None
+        self.trailing_lift_s = self.catch_lift_s = 0.0
         if steps > 1:
-            self.trailing_graph, self.trailing_lift_s = _trailing_graph()
+            self.trailing_graph, self.trailing_lift_s = _trailing_graph(TRAILING_PCG)
+            self.catch_graph, self.catch_lift_s = _trailing_graph(CATCH_PCG)
+        self.catching = False
         if (controls is None) == (table is None):
             raise ValueError("a stepping strategy needs exactly one of controls=(θs, θl) or table=PATH")
         self.fixed_controls = controls
@@ -209,16 +219,26 @@ class SteppingStrategy(StanceController):
         return float(theta_s), float(theta_l)
 
     def _start_swing(self, state: SimState) -> None:
-        self.runner = PcgRunner(self.graph if self.steps_done == 0 else self.trailing_graph)
+        graph = self.graph
+        if self.steps_done > 0:
+            graph = self.catch_graph if self.catching else self.trailing_graph
+        self.runner = PcgRunner(graph)
         self.runner.start(state.time_s)
         self.swing_base = self.q_desired.copy()
         if self.steps_done > 0:
             side = N.SIDES.index(self.swing)
             held = state.ix.leg_side != side
             self.swing_base[held] = state.q[held]
-            self.foot_path = trailing.FootPath(state.foot_position(side).copy(),
-                                               trailing.trailing_aim(state, 1 - side, self.yaw),
-                                               state.time_s, self.trailing_lift_s)
+            if self.catching:
+                duration_s = self.catch_lift_s
+                aim = catch.catch_aim(state, 1 - side, duration_s, self.yaw)
+            else:
+                duration_s = self.trailing_lift_s
+                aim = trailing.trailing_aim(state, 1 - side, self.yaw)
+            self.foot_path = trailing.FootPath(state.foot_position(side).copy(), aim,
+                                               state.time_s, duration_s)
+            self._events.append(("trailing_aim", {"position_m": aim.tolist(),
+                                                  "catch": self.catching}))
         self.airborne = False
         self._phase = f"swing-{self.swing}"
         idx = state.ix.joint_index
@@ -239,18 +259,25 @@ class SteppingStrategy(StanceController):
             if self.runner.finished:
                 self._touchdown(state)
             return
+        if self._phase == "damp" and self.steps_done < self.steps and (speed < GAMMA_MPS or self.catching):
+            self._start_shift(state)
+            return
         if self._phase == "damp" and speed < GAMMA_MPS:
-            if self.steps_done < self.steps:
-                self._start_shift(state)
-                return
             self._start_upright(state)
-        if self._phase == "shift" and trailing.ready_to_lift(state, self._front()):
+        if self._phase == "shift" and self._ready_to_lift(state):
             self.swing = N.other_side(self.swing)
             self.yaw = pelvis_yaw(state)
             self._start_swing(state)
 
+    def _ready_to_lift(self, state: SimState) -> bool:
+        front = self._front()
+        if self.catching:
+            return catch.ready_to_lift(state, front, self.upright_start_s)
+        return trailing.ready_to_lift(state, front)
+
     def _start_shift(self, state: SimState) -> None:
-        """Double step: carry the CoM over the front foot (:mod:`trailing_step`)."""
+        """Double step: carry the CoM over the front foot (:mod:`trailing_step`), or for a
+        catch only unload the trailing foot (:mod:`catch_step`)."""
         self.com_from = state.com[:2].copy()
         self.com_to = trailing.shift_goal_xy(state, self._front())
         self.upright_start_s = state.time_s
@@ -271,6 +298,10 @@ class SteppingStrategy(StanceController):
         self._phase = "damp"
         self.runner = None
         self.yaw = pelvis_yaw(state)
+        if self.steps_done == 1 and self.steps > 1:
+            self.catching = catch.needs_catch(state, side, self.catch_lift_s, self.yaw)
+            if self.catching:
+                self._events.append(("catch", {"capture_point_m": catch.capture_point_xy(state).tolist()}))
         held = ("knee", "ankle_flex", "ankle_inv")
         if self.steps_done > 1:  # the trailing hip followed the path, not its pose targets
             held += ("hip_flex", "hip_abd", "hip_rot")
@@ -321,7 +352,10 @@ class SteppingStrategy(StanceController):
             cop = clip_to_sole(state, N.SIDES.index(stance), self._stance_cop(state),
                                STANCE_COP_MARGIN_M, state.ix.sole_mtp_x_m)
             split = split_for_cop(state, cop, feet_down=stance_only)
-            tau = tau + support_torques(state, split, np.zeros(2))
+            push = force_for_cop(state, split.cop_xy) if self.catching else np.zeros(2)
+            tau = tau + support_torques(state, split, push)
+            if self.catching and self.foot_path is not None:
+                self.foot_path = catch.reaim(state, self.foot_path, N.SIDES.index(stance), self.yaw)
             if self.foot_path is not None:
                 hip = self._gain_joints[:3]
                 tau[hip] = (trailing.foot_path_torques(state, N.SIDES.index(self.swing), self.foot_path, hip)
@@ -334,8 +368,11 @@ class SteppingStrategy(StanceController):
             return support_hip_torques(state, tau, shares, self.yaw, self.pelvis_pitch,
                                        DOUBLE_SUPPORT_KP, yaw_cap_nm=trailing.STANCE_YAW_NM)
         mass = ix.total_mass_kg
-        f = com_force(state.com, state.com_vel, state.com, 0.0, DAMPING_NSPM_PER_KG * mass)
-        if self._phase in ("upright", "shift"):
+        damping = DAMPING_NSPM_PER_KG
+        if self.catching and self.steps_done > 1:
+            damping = catch.omega_radps(state)
+        f = com_force(state.com, state.com_vel, state.com, 0.0, damping * mass)
+        if self._phase == "upright" or (self._phase == "shift" and not self.catching):
             duration = BETA3_S if self._phase == "upright" else trailing.SHIFT_S
             frac = ramp(state.time_s, self.upright_start_s, duration)
             goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
@@ -357,10 +394,13 @@ class SteppingStrategy(StanceController):
 
     def _stance_cop(self, state: SimState) -> np.ndarray:
         """The CoP of the swing phase: under the CoM for the first step (the body is to
-        fall onto the swing foot); for the trailing step the ankle strategy's Eq. 1 on the
-        stance foot, holding the CoM where the shift put it."""
+        fall onto the swing foot); for the catch the front sole's point nearest the capture
+        point, pushing the CoM (:mod:`catch_step`); for the quiet trailing step the ankle
+        strategy's Eq. 1 on the stance foot, holding the CoM where the shift put it."""
         if self.steps_done == 0:
             return state.com[:2]
+        if self.catching:
+            return catch.stance_cop_xy(state, N.SIDES.index(N.other_side(self.swing)))
         mass = state.ix.total_mass_kg
         w = trailing.STANCE_OMEGA_RADPS
         return cop_for_force(state, com_force(state.com, state.com_vel, np.append(self.com_to, 0.0),
@@ -435,10 +475,11 @@ class SteppingStrategy(StanceController):
             self.targets[inv] = state.q[inv] + sign * roll
 
 
-def _trailing_graph() -> tuple[PoseControlGraph, float]:
-    """The double step's second-pass graph and its start state's duration, which is the
-    trailing foot's path time; a start state that does not end on time is refused."""
-    graph = PoseControlGraph.load(PCG_DIR / f"{TRAILING_PCG}.yaml")
+def _trailing_graph(name: str) -> tuple[PoseControlGraph, float]:
+    """A double step's second-pass graph (``configs/pcg/<name>.yaml``) and its start
+    state's duration, which is the trailing foot's path time; a start state that does
+    not end on time is refused."""
+    graph = PoseControlGraph.load(PCG_DIR / f"{name}.yaml")
     lift = graph.states[graph.start].until
     if "time_s" not in lift:
         raise ValueError(f"PCG {graph.name!r}: the start state must end on time_s (the "

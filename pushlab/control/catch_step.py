@@ -1,0 +1,119 @@
+"""The double step's catch: a second step taken at once when Phase 2 cannot stop the CoM.
+
+The paper's double step "steps twice, and brings the trailing foot next to the stepping
+foot" (IV intro). :mod:`pushlab.control.trailing_step` takes that second step once Phase 2
+has stopped the CoM. When, at the first touchdown, the LIPM capture point (x + ẋ/ω) already
+lies outside the support polygon of both feet, Phase 2 cannot stop it, and waiting only
+lets the body fall over the edge. The catch instead swings the trailing foot at once, with
+the same foot path (:class:`trailing_step.FootPath`), to where the capture point will be
+when it lands:
+
+    ξ(T) = p + (ξ(0) - p) e^{ωT},
+
+the LIPM with its CoP p held at the front sole's point nearest the capture point (where
+the swing phase puts it) for the path's remaining time T, predicted again every step of
+the swing, and OFFSET_M outward. After its touchdown Phase 2 damps the CoM with kd = M ω,
+which brings it to rest at the capture point, between the feet. Sideways this is the
+human side-step sequence (the medial first step, then the loaded foot stepping out),
+forward a walking step past the front foot. It is taken only when it lands further from
+the front ankle than the quiet second step would (trailing_step.WIDTH_M); nearer, Phase 2
+still stops the body and the quiet step follows. The paper's double step is the quiet
+one; the catch is a departure, made because the quiet step cannot absorb more momentum
+than the first step alone (README "Stepping").
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from pushlab.control.support import clip_to_sole, weight_n
+from pushlab.control.trailing_step import RELEASE_SHARE, WIDTH_M, FootPath
+from pushlab.sim import queries as Q
+from pushlab.sim.state import SimState
+
+REACH_M = 0.8
+"""The catch lands at most this far from the front foot's CoP (about the leg's length)."""
+UNLOAD_S = 0.05
+"""The trailing foot lifts when it carries under RELEASE_SHARE of the weight, or this long
+after the catch began if the QP has not unloaded it by then."""
+OFFSET_M = 0.15
+"""The catch lands this far outward of the predicted capture point (half the quiet
+step's WIDTH_M), so that the feet straddle the CoM's path as in stance: on the capture
+point itself, the diagonal feet left the CoM outside their polygon once Phase 2 had
+stopped it behind the front foot."""
+COP_MARGIN_M = 0.02
+"""The front foot's CoP is kept this far inside its rear sole (heel to toe joint), as in the
+first step's swing (single_step.STANCE_COP_MARGIN_M)."""
+
+
+def omega_radps(state: SimState) -> float:
+    """The LIPM's natural frequency sqrt(g / z) at the CoM's height [1/s]. After a catch,
+    Phase 2 damps the CoM with kd = M ω (Eq. 1, damping term only): the CoP then sits at
+    the capture point and the CoM comes to rest there, between the feet the catch
+    straddled it with; the stronger damping of the quiet steps (single_step.
+    DAMPING_NSPM_PER_KG) stopped it short, by the rear foot, outside their polygon."""
+    return float(np.sqrt(state.ix.gravity_mps2 / state.com[2]))
+
+
+def capture_point_xy(state: SimState) -> np.ndarray:
+    """The instantaneous capture point on the floor [m] (xy)."""
+    return Q.capture_point(state.com, state.com_vel, state.ix.gravity_mps2)[:2]
+
+
+def outside_support_m(state: SimState, point_xy: np.ndarray) -> float:
+    """How far ``point_xy`` lies outside the convex hull of both feet's soles [m] (the
+    largest facet distance; negative inside)."""
+    corners = Q.sole_corners_m(state.model, state.data, np.concatenate(state.ix.foot_geoms))
+    eq = ConvexHull(corners).equations
+    return float((eq[:, :2] @ point_xy + eq[:, 2]).max())
+
+
+def stance_cop_xy(state: SimState, front: int) -> np.ndarray:
+    """The front foot's CoP during the catch: its rear sole's point nearest the capture
+    point (the most the foot can brake the CoM with)."""
+    return clip_to_sole(state, front, capture_point_xy(state), COP_MARGIN_M, state.ix.sole_mtp_x_m)
+
+
+def catch_aim(state: SimState, front: int, duration_s: float, heading_rad: float) -> np.ndarray:
+    """Where the trailing ankle goes [m] (xyz): the capture point predicted for the end of
+    a swing of ``duration_s`` (module docstring), at most REACH_M from the front CoP, moved
+    OFFSET_M outward (the trailing foot's side of ``heading_rad``), at the front ankle's
+    height."""
+    omega = omega_radps(state)
+    cop = stance_cop_xy(state, front)
+    reach = (capture_point_xy(state) - cop) * np.exp(omega * duration_s)
+    length = float(np.linalg.norm(reach))
+    if length > REACH_M:
+        reach *= REACH_M / length
+    left = np.array([-np.sin(heading_rad), np.cos(heading_rad)])
+    outward = -left if front == 0 else left
+    return np.append(cop + reach + OFFSET_M * outward, state.foot_position(front)[2])
+
+
+def reaim(state: SimState, path: FootPath, front: int, heading_rad: float) -> FootPath:
+    """``path`` aimed again at the capture point predicted for its end, from now: the
+    front foot brakes the CoM harder than the LIPM's fixed CoP says (forward 60 kg m/s, a
+    capture point 0.15 m short of the first prediction)."""
+    left_s = max(0.0, path.start_s + path.duration_s - state.time_s)
+    return replace(path, aim_m=catch_aim(state, front, left_s, heading_rad))
+
+
+def needs_catch(state: SimState, front: int, duration_s: float, heading_rad: float) -> bool:
+    """At the first touchdown: the capture point is outside the support polygon and the
+    catch would land further than WIDTH_M from the front ankle."""
+    if outside_support_m(state, capture_point_xy(state)) <= 0.0:
+        return False
+    aim = catch_aim(state, front, duration_s, heading_rad)
+    return float(np.linalg.norm(aim[:2] - state.foot_position(front)[:2])) > WIDTH_M
+
+
+def ready_to_lift(state: SimState, front: int, since_s: float) -> bool:
+    """The trailing foot is light (RELEASE_SHARE of the weight), off the floor, or UNLOAD_S
+    has passed since ``since_s``."""
+    trailing = 1 - front
+    load = state.foot_load_n
+    light = load is not None and float(load[trailing]) < RELEASE_SHARE * weight_n(state)
+    return light or not state.feet_in_contact[trailing] or state.time_s - since_s >= UNLOAD_S
