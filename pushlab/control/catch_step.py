@@ -39,9 +39,9 @@ REACH_M = 0.8
 UNLOAD_S = 0.05
 """The trailing foot lifts when it carries under RELEASE_SHARE of the weight, or this long
 after the catch began if the QP has not unloaded it by then."""
-OFFSET_M = 0.15
+OFFSET_M = 0.5 * WIDTH_M
 """The catch lands this far outward of the predicted capture point (half the quiet
-step's WIDTH_M), so that the feet straddle the CoM's path as in stance: on the capture
+step's width, 0.15 m), so that the feet straddle the CoM's path as in stance: on the capture
 point itself, the diagonal feet left the CoM outside their polygon once Phase 2 had
 stopped it behind the front foot."""
 COP_MARGIN_M = 0.02
@@ -50,11 +50,7 @@ first step's swing (single_step.STANCE_COP_MARGIN_M)."""
 
 
 def omega_radps(state: SimState) -> float:
-    """The LIPM's natural frequency sqrt(g / z) at the CoM's height [1/s]. After a catch,
-    Phase 2 damps the CoM with kd = M ω (Eq. 1, damping term only): the CoP then sits at
-    the capture point and the CoM comes to rest there, between the feet the catch
-    straddled it with; the stronger damping of the quiet steps (single_step.
-    DAMPING_NSPM_PER_KG) stopped it short, by the rear foot, outside their polygon."""
+    """The LIPM's natural frequency sqrt(g / z) at the CoM's height [1/s]."""
     return float(np.sqrt(state.ix.gravity_mps2 / state.com[2]))
 
 

@@ -271,7 +271,7 @@ class SteppingStrategy(StanceController):
 
     def _ready_to_lift(self, state: SimState) -> bool:
         front = self._front()
-        if self.catching:
+        if self.catching:  # _start_shift set upright_start_s to the catch's start
             return catch.ready_to_lift(state, front, self.upright_start_s)
         return trailing.ready_to_lift(state, front)
 
@@ -370,6 +370,9 @@ class SteppingStrategy(StanceController):
         mass = ix.total_mass_kg
         damping = DAMPING_NSPM_PER_KG
         if self.catching and self.steps_done > 1:
+            # kd = M ω puts the CoP at the capture point, so the CoM comes to rest there,
+            # between the feet the catch straddled it with; 6 M /s stopped it by the rear
+            # foot, outside their polygon (catch_step.OFFSET_M)
             damping = catch.omega_radps(state)
         f = com_force(state.com, state.com_vel, state.com, 0.0, damping * mass)
         if self._phase == "upright" or (self._phase == "shift" and not self.catching):
