@@ -4,7 +4,7 @@
 # capture point when Phase 2 cannot stop it (pushlab/control/catch_step.py), and is not
 # searched.
 # `pushlab search-steps configs/search_steps_double.yaml --out policies/double-step.json`.
-# The same sample pushes as configs/search_steps.yaml, on 5 x 5 grids around the cells the
+# The sample pushes of configs/search_steps.yaml, on 5 x 5 grids around the cells the
 # single-step search found (forward 5 x 8: the arm swing's forward cells run from theta_l
 # 0.3 at 30 kg m/s to -0.3 at 70), with pushes above the single step's samples where the
 # catch takes over (-45, -90, -135 and 180 degrees); one refinement round at half the
