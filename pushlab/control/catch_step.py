@@ -29,16 +29,17 @@ from dataclasses import replace
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from pushlab.control.support import clip_to_sole, weight_n
-from pushlab.control.trailing_step import RELEASE_SHARE, WIDTH_M, FootPath
+from pushlab.control.support import clip_to_sole
+from pushlab.control.trailing_step import WIDTH_M, FootPath, trailing_released
 from pushlab.sim import queries as Q
 from pushlab.sim.state import SimState
 
 REACH_M = 0.8
 """The catch lands at most this far from the front foot's CoP (about the leg's length)."""
 UNLOAD_S = 0.05
-"""The trailing foot lifts when it carries under RELEASE_SHARE of the weight, or this long
-after the catch began if the QP has not unloaded it by then."""
+"""The trailing foot lifts when it is released (trailing_step.RELEASE_SHARE of the
+weight, or off the floor), or this long after the catch began if the QP has not
+unloaded it by then."""
 OFFSET_M = 0.5 * WIDTH_M
 """The catch lands this far outward of the predicted capture point (half the quiet
 step's width, 0.15 m), so that the feet straddle the CoM's path as in stance: on the capture
@@ -107,9 +108,6 @@ def needs_catch(state: SimState, front: int, duration_s: float, heading_rad: flo
 
 
 def ready_to_lift(state: SimState, front: int, since_s: float) -> bool:
-    """The trailing foot is light (RELEASE_SHARE of the weight), off the floor, or UNLOAD_S
-    has passed since ``since_s``."""
-    trailing = 1 - front
-    load = state.foot_load_n
-    light = load is not None and float(load[trailing]) < RELEASE_SHARE * weight_n(state)
-    return light or not state.feet_in_contact[trailing] or state.time_s - since_s >= UNLOAD_S
+    """The trailing foot is released (:func:`trailing_step.trailing_released`: light or
+    off the floor), or UNLOAD_S has passed since ``since_s``."""
+    return trailing_released(state, front) or state.time_s - since_s >= UNLOAD_S

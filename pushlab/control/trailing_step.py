@@ -96,6 +96,12 @@ def ready_to_lift(state: SimState, front: int) -> bool:
     inside = clip_to_sole(state, front, com, RELEASE_MARGIN_M, state.ix.sole_mtp_x_m)
     if np.linalg.norm(inside - com) > 1e-9:
         return False
+    return trailing_released(state, front)
+
+
+def trailing_released(state: SimState, front: int) -> bool:
+    """The trailing foot carries less than RELEASE_SHARE of the weight, or has already lost
+    the floor."""
     load = state.foot_load_n
     light = load is not None and float(load[1 - front]) < RELEASE_SHARE * weight_n(state)
     return light or not state.feet_in_contact[1 - front]
