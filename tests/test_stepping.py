@@ -152,6 +152,28 @@ def test_the_double_step_catches_a_sideways_fall_beyond_the_capture_point(direct
             assert ours["position_m"][1] == pytest.approx(-theirs["position_m"][1], abs=0.02)
 
 
+BACKWARD_KGMS = 46.0
+"""Beyond the single step's backward max (30.0 kg m/s) and every in-place strategy's (13.1)."""
+
+
+def test_a_backward_catch_lands_its_sole_beyond_the_capture_point() -> None:
+    """Backward the first step cannot stop the CoM: the catch fires at its touchdown and
+    puts the trailing rear sole's centre on the predicted capture point (the heel is 5 cm
+    behind the ankle). At the catch's touchdown the capture point lies between the feet,
+    in front of the catching ankle, and the body stops there with two steps."""
+    push = PushSpec(180.0, BACKWARD_KGMS / 0.2, 0.2)
+    result = run_trial(TrialSpec("double-step", push, options={"controls": (-0.163, -0.04)}))
+    record, episode = result.record, result.episode
+    assert record["recovered"] and record["steps_taken"] == 2, record["failure_reason"]
+    first, second = record["touchdowns"]
+    catch_s = next(t for t, name, _ in episode.events if name == "catch")
+    assert catch_s == pytest.approx(first["time_s"], abs=0.02)
+    landed = int(np.searchsorted(episode.time_s, second["time_s"]))
+    capture_x = episode.capture_point_m()[landed, 0]
+    catching = N.SIDES.index(second["side"])
+    assert episode.foot_pos_m[landed, catching, 0] < capture_x < first["position_m"][0]
+
+
 def test_the_support_polygon_holds_the_standing_com_and_not_a_point_a_metre_ahead(
         model, ix, settled) -> None:
     """catch_step.outside_support_m on the settled stance: negative under the CoM, and a

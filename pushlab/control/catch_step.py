@@ -5,8 +5,8 @@ foot" (IV intro). :mod:`pushlab.control.trailing_step` takes that second step on
 has stopped the CoM. When, at the first touchdown, the LIPM capture point (x + ẋ/ω) already
 lies outside the support polygon of both feet, Phase 2 cannot stop it, and waiting only
 lets the body fall over the edge. The catch instead swings the trailing foot at once, with
-the same foot path (:class:`trailing_step.FootPath`), to where the capture point will be
-when it lands:
+the same foot path (:class:`trailing_step.FootPath`), so that its rear sole's centre lands
+where the capture point will be then:
 
     ξ(T) = p + (ξ(0) - p) e^{ωT},
 
@@ -75,19 +75,25 @@ def stance_cop_xy(state: SimState, front: int) -> np.ndarray:
 
 
 def catch_aim(state: SimState, front: int, duration_s: float, heading_rad: float) -> np.ndarray:
-    """Where the trailing ankle goes [m] (xyz): the capture point predicted for the end of
-    a swing of ``duration_s`` (module docstring), at most REACH_M from the front CoP, moved
-    OFFSET_M outward (the trailing foot's side of ``heading_rad``), at the front ankle's
-    height."""
+    """Where the trailing ankle goes [m] (xyz): its rear sole's centre on the capture point
+    predicted for the end of a swing of ``duration_s`` (module docstring), at most REACH_M
+    from the front CoP, moved OFFSET_M outward (the trailing foot's side of
+    ``heading_rad``), at the front ankle's height.
+
+    The sole's centre, not the ankle: the heel is only 5 cm behind the ankle, so a
+    backward catch with the ankle on the capture point left the CoP 3 cm to stop the CoM
+    with (backward 49 kg m/s: it crept over the heel and fell)."""
     omega = omega_radps(state)
     cop = stance_cop_xy(state, front)
     reach = (capture_point_xy(state) - cop) * np.exp(omega * duration_s)
     length = float(np.linalg.norm(reach))
     if length > REACH_M:
         reach *= REACH_M / length
+    ahead = np.array([np.cos(heading_rad), np.sin(heading_rad)])
     left = np.array([-np.sin(heading_rad), np.cos(heading_rad)])
     outward = -left if front == 0 else left
-    return np.append(cop + reach + OFFSET_M * outward, state.foot_position(front)[2])
+    ankle = cop + reach + OFFSET_M * outward - state.ix.sole_centre_m[0] * ahead
+    return np.append(ankle, state.foot_position(front)[2])
 
 
 def reaim(state: SimState, path: FootPath, front: int, heading_rad: float) -> FootPath:
