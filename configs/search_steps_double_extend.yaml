@@ -4,10 +4,12 @@
 # has are skipped).
 #
 # Backward, above the base config's last sample (35 kg m/s), the recovering cells are a
-# scattered band of short steps, theta_s -0.4..-0.1 and theta_l -0.2..0.0 rad; without
-# samples there the spline extrapolates from 30-35 kg m/s and every push from 38 falls.
-# Sideways, samples above the base config's 44 kg m/s; at -135 degrees one above its 40
-# pins the surface between the new backward samples and the sideways ones.
+# scattered band of short steps, theta_s -0.55..-0.1 and theta_l -0.25..0.0 rad; without
+# samples there the spline extrapolated from 30-35 kg m/s and every push from 38 fell.
+# Run first with 40, 44, 48 and 52 (then `pushlab refine configs/refine_double.yaml`), and
+# again with 46 and 50 added, where single trials still fell (README "Stepping").
+# Sideways above the base config's 44 kg m/s (47, 50) and at -135 degrees above its 40
+# (48) no cell of these grids recovers; the search reports them and leaves them out.
 strategy: double-step
 variant: nominal
 refine_rounds: 1

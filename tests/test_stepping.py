@@ -156,7 +156,7 @@ BACKWARD_KGMS = 46.0
 """Beyond the single step's backward max (30.0 kg m/s) and every in-place strategy's (13.1)."""
 
 
-def test_a_backward_catch_lands_its_sole_beyond_the_capture_point() -> None:
+def test_a_backward_catch_lands_beyond_the_capture_point() -> None:
     """Backward the first step cannot stop the CoM: the catch fires at its touchdown and
     puts the trailing rear sole's centre on the predicted capture point (the heel is 5 cm
     behind the ankle). At the catch's touchdown the capture point lies between the feet,
