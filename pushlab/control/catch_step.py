@@ -30,7 +30,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from pushlab.control.support import clip_to_sole
-from pushlab.control.trailing_step import WIDTH_M, FootPath, trailing_released
+from pushlab.control.trailing_step import WIDTH_M, FootPath, heading_axes, trailing_released
 from pushlab.sim import queries as Q
 from pushlab.sim.state import SimState
 
@@ -89,9 +89,7 @@ def catch_aim(state: SimState, front: int, duration_s: float, heading_rad: float
     length = float(np.linalg.norm(reach))
     if length > REACH_M:
         reach *= REACH_M / length
-    ahead = np.array([np.cos(heading_rad), np.sin(heading_rad)])
-    left = np.array([-np.sin(heading_rad), np.cos(heading_rad)])
-    outward = -left if front == 0 else left
+    ahead, outward = heading_axes(front, heading_rad)
     ankle = cop + reach + OFFSET_M * outward - state.ix.sole_centre_m[0] * ahead
     return np.append(ankle, state.foot_position(front)[2])
 

@@ -112,12 +112,18 @@ def trailing_aim(state: SimState, front: int, heading_rad: float) -> np.ndarray:
     trailing foot's side, at its height, and along the heading where the two rear soles'
     middles straddle the CoM (within AIM_BACK_M behind and AIM_AHEAD_M ahead of level)."""
     ankle = state.foot_position(front)
-    heading = np.array([np.cos(heading_rad), np.sin(heading_rad)])
-    left = np.array([-heading[1], heading[0]])
-    outward = -left if front == 0 else left
+    heading, outward = heading_axes(front, heading_rad)
     along = 2.0 * float((state.com[:2] - shift_goal_xy(state, front)) @ heading)
     along = float(np.clip(along, -AIM_BACK_M, AIM_AHEAD_M))
     return np.append(ankle[:2] + outward * WIDTH_M + along * heading, ankle[2])
+
+
+def heading_axes(front: int, heading_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit xy vectors along ``heading_rad`` and outward on the trailing foot's side
+    (right of the heading when the front foot is the left one, 0)."""
+    heading = np.array([np.cos(heading_rad), np.sin(heading_rad)])
+    left = np.array([-heading[1], heading[0]])
+    return heading, -left if front == 0 else left
 
 
 def _smoothstep(x: float) -> float:
