@@ -185,7 +185,7 @@ def domains(
     plot: Annotated[Path | None, typer.Option(callback=output_path,
                                               help="Fig. 3 PNG (default: next to --out).")] = None,
     strategies: Annotated[str, typer.Option(help="Strategies, lowest capability first.")] = (
-        "hip,single-step,double-step"),
+        "hip,single-step,double-step,crossover"),
     directions: Annotated[str, typer.Option(help="Push directions [deg] (right half-plane).")] = PAPER_DIRS,
     variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,

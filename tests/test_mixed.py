@@ -45,6 +45,18 @@ def test_the_lowest_strategy_whose_domain_holds_the_push_is_picked(force, expect
     assert dom.pick(np.array(force) * 0.2 / 75, "velocity") == expected
 
 
+def test_a_push_beyond_every_hull_goes_to_the_double_step() -> None:
+    """Also sideways, where the crossover's hull (the double step's with a farther sideways
+    point) reaches further: the crossover recovers nothing beyond its own reach."""
+    dom = _domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0})
+    dom.points["crossover"] = [p if p.direction_deg != -90.0 else
+                               DomainPoint(-90.0, 80.0, (0.0, -400.0), (0.0, -400.0 * 0.2 / 75))
+                               for p in dom.points["double-step"]]
+    assert dom.pick(np.array([0.0, -380.0]), "force", margin=0.95) == "crossover"
+    for force in ((0.0, -500.0), (0.0, 450.0), (600.0, 0.0), (-600.0, 0.0)):
+        assert dom.pick(np.array(force), "force", margin=0.95) == "double-step"
+
+
 def test_a_push_outside_every_margin_goes_to_the_lowest_hull_that_holds_it() -> None:
     """Sideways on this model the single step recovers nothing beyond the hip's max, so
     both domains end at the same point; a push between 95 % and 100 % of it goes to hip."""

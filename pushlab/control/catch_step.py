@@ -83,15 +83,20 @@ def catch_aim(state: SimState, front: int, duration_s: float, heading_rad: float
     The sole's centre, not the ankle: the heel is only 5 cm behind the ankle, so a
     backward catch with the ankle on the capture point left the CoP 3 cm to stop the CoM
     with (backward 49 kg m/s: it crept over the heel and fell)."""
-    omega = omega_radps(state)
-    cop = stance_cop_xy(state, front)
-    reach = (capture_point_xy(state) - cop) * np.exp(omega * duration_s)
+    xi = predicted_capture_point_xy(state, stance_cop_xy(state, front), duration_s)
+    ahead, outward = heading_axes(front, heading_rad)
+    ankle = xi + OFFSET_M * outward - state.ix.sole_centre_m[0] * ahead
+    return np.append(ankle, state.foot_position(front)[2])
+
+
+def predicted_capture_point_xy(state: SimState, cop_xy: np.ndarray, duration_s: float) -> np.ndarray:
+    """The LIPM capture point ``duration_s`` from now with the CoP held at ``cop_xy``,
+    ξ(T) = p + (ξ(0) - p) e^{ωT} [m], at most REACH_M from p."""
+    reach = (capture_point_xy(state) - cop_xy) * np.exp(omega_radps(state) * duration_s)
     length = float(np.linalg.norm(reach))
     if length > REACH_M:
         reach *= REACH_M / length
-    ahead, outward = heading_axes(front, heading_rad)
-    ankle = cop + reach + OFFSET_M * outward - state.ix.sole_centre_m[0] * ahead
-    return np.append(ankle, state.foot_position(front)[2])
+    return cop_xy + reach
 
 
 def reaim(state: SimState, path: FootPath, front: int, heading_rad: float) -> FootPath:

@@ -1,4 +1,5 @@
-"""The mixed controller (paper V): in-place, single or double step, picked per push.
+"""The mixed controller (paper V): in-place, single or double step, picked per push, and
+beyond the paper the crossover step for sideways pushes past the double step.
 
 Until the reaction starts every candidate is the same stance controller, so the mixed
 controller runs the in-place one; at reaction start (push end + latency) it picks from

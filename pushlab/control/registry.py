@@ -10,6 +10,7 @@ import numpy as np
 
 from pushlab.control.ankle import AnkleStrategy, StanceController
 from pushlab.control.base import Strategy
+from pushlab.control.crossover_step import CrossoverStrategy
 from pushlab.control.hip import HipStrategy
 from pushlab.control.mixed import DEFAULT_DOMAINS, MixedStrategy
 from pushlab.control.passive import PassiveController
@@ -26,6 +27,7 @@ STRATEGIES: dict[str, StrategyFactory] = {
     "hip": HipStrategy,
     "single-step": single_step,
     "double-step": double_step,
+    "crossover": CrossoverStrategy,
     "mixed": MixedStrategy,
     "mixed-oracle": lambda q_stance, **options: MixedStrategy(q_stance, mode="oracle", **options),
     "ppo": PPOStrategy,

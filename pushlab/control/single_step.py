@@ -150,6 +150,9 @@ class SteppingStrategy(StanceController):
 
     name = "single-step"
     in_place = False
+    searched = True
+    """The first step's controls come from a search (table or fixed); False for a
+    subclass that aims its first step itself (:mod:`pushlab.control.crossover_step`)."""
 
     def __init__(self, q_stance: np.ndarray, controls: tuple[float, float] | None = None,
                  table: str | None = None, pcg: str = "single_step", steps: int = 1,
@@ -209,8 +212,10 @@ class SteppingStrategy(StanceController):
         self.controls = self._lookup(v)
         self.yaw = pelvis_yaw(state)
         self._start_swing(state)
-        self._events.append(("step_plan", {"swing": self.swing, "com_vel_mps": v.tolist(),
-                                           "controls_rad": list(self.controls)}))
+        plan = {"swing": self.swing, "com_vel_mps": v.tolist()}
+        if self.searched:
+            plan["controls_rad"] = list(self.controls)
+        self._events.append(("step_plan", plan))
 
     def _lookup(self, com_vel_xy: np.ndarray) -> tuple[float, float]:
         if self.table is not None:
@@ -303,7 +308,7 @@ class SteppingStrategy(StanceController):
             if self.catching:
                 self._events.append(("catch", {"capture_point_m": catch.capture_point_xy(state).tolist()}))
         held = ("knee", "ankle_flex", "ankle_inv")
-        if self.steps_done > 1:  # the trailing hip followed the path, not its pose targets
+        if self._path_driven_hips():
             held += ("hip_flex", "hip_abd", "hip_rot")
         legs = [state.ix.joint_index(N.side_name(side, j)) for side in N.SIDES for j in held]
         self.targets[legs] = state.q[legs]
@@ -317,13 +322,23 @@ class SteppingStrategy(StanceController):
         self.upright_to = np.array([pose.joints[n] for n in N.JOINT_NAMES])
         self.com_from = state.com[:2].copy()
         self.com_to = pose.pelvis_pos_m[:2].copy()
-        if self.steps_done > 1:
-            # feet side by side: the planner's pelvis, over the ankles, is only 3 cm inside
-            # the QP's rear CoP limit; the CoM goes between the soles' middles instead
+        if self._centre_between_soles():
             self.com_to = 0.5 * (trailing.shift_goal_xy(state, 0) + trailing.shift_goal_xy(state, 1))
         self.upright_start_s = state.time_s
         self._phase = "upright"
         self._events.append(("upright", {}))
+
+    def _path_driven_hips(self) -> bool:
+        """The swing hip that just landed followed a foot path, not its pose targets (the
+        double step's second step), so its targets are held where it landed."""
+        return self.steps_done > 1
+
+    def _centre_between_soles(self) -> bool:
+        """Phase 3 carries the CoM between the two rear soles' middles instead of to the
+        planner's pelvis: after the double step's second step the feet stand side by side,
+        and the planner's pelvis over the ankles is only 3 cm inside the QP's rear CoP
+        limit."""
+        return self.steps_done > 1
 
     # -- torques --------------------------------------------------------------------------
     def torques(self, state: SimState) -> np.ndarray:

@@ -138,12 +138,15 @@ def _smoothstep_rate(x: float) -> float:
 
 @dataclass(frozen=True)
 class FootPath:
-    """The trailing ankle's path from ``start_m`` to ``aim_m`` over ``duration_s``."""
+    """The swing ankle's path from ``start_m`` to ``aim_m`` over ``duration_s``; with
+    ``via_xy_m`` its horizontal part is the quadratic Bézier curve with that control
+    point instead of the straight line (a route around the stance foot)."""
 
     start_m: np.ndarray
     aim_m: np.ndarray
     start_s: float
     duration_s: float
+    via_xy_m: np.ndarray | None = None
 
     def at(self, time_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Goal position [m] and velocity [m/s]: it rises over the first LIFT_FRACTION,
@@ -152,8 +155,13 @@ class FootPath:
         frac = ramp(time_s, self.start_s, self.duration_s)
         late = min(1.0, max(0.0, (frac - LIFT_FRACTION) / (1.0 - LIFT_FRACTION)))
         step = self.aim_m - self.start_m
-        goal = self.start_m + _smoothstep(late) * step
-        vel = _smoothstep_rate(late) / ((1.0 - LIFT_FRACTION) * self.duration_s) * step
+        along, rate = _smoothstep(late), _smoothstep_rate(late) / ((1.0 - LIFT_FRACTION) * self.duration_s)
+        goal = self.start_m + along * step
+        vel = rate * step
+        if self.via_xy_m is not None:
+            lead, tail = self.via_xy_m - self.start_m[:2], self.aim_m[:2] - self.via_xy_m
+            goal[:2] = self.start_m[:2] + 2.0 * along * lead + along * along * (tail - lead)
+            vel[:2] = 2.0 * rate * ((1.0 - along) * lead + along * tail)
         rise = min(1.0, frac / LIFT_FRACTION)
         fall = min(1.0, (1.0 - frac) / DESCENT_FRACTION)
         up, down = _smoothstep(rise), _smoothstep(fall)

@@ -1,10 +1,11 @@
 """Strategy domains (paper V, Fig. 3): each strategy's max push per direction, the convex
 hulls H(S_i) of those points in the force plane, and Ω(S_i) = H(S_i) − H(S_i−1).
 
-Strategies are ordered by capability (in-place, single step, double step). Only the right
-half-plane is searched; the left half is its mirror (lateral symmetry, paper V). Each max
-push also carries the CoM velocity at push end, the state the mixed controller picks a
-strategy from, so the same hulls exist in the velocity plane.
+Strategies are ordered by capability (in-place, single step, double step), then the
+lateral crossover step, this model's addition (:mod:`pushlab.control.crossover_step`).
+Only the right half-plane is searched; the left half is its mirror (lateral symmetry,
+paper V). Each max push also carries the CoM velocity at push end, the state the mixed
+controller picks a strategy from, so the same hulls exist in the velocity plane.
 """
 
 from __future__ import annotations
@@ -20,8 +21,16 @@ import pushlab
 from pushlab.search.artifact import load_json, save_json
 
 DOMAINS_FORMAT = 1
-ORDER = ("hip", "single-step", "double-step")
-"""The mixed controller's strategies, lowest capability first (paper V)."""
+ORDER = ("hip", "single-step", "double-step", "crossover")
+"""The mixed controller's strategies, lowest capability first (paper V), then this model's
+addition: the crossover, measured above the double step, takes only the sideways pushes
+beyond it and leaves the paper's three domains as they were."""
+BEYOND_EVERY_HULL = "double-step"
+"""The pick for a push outside every hull: the paper's most capable strategy, not the
+crossover, which recovers nothing beyond its own sideways reach (58-62 kg m/s at -90°
+fall) and little in other directions. On the verification grid (README) 18 of the 60
+pushes outside the hulls recover so, against 8 when the pick went to the strategy whose
+hull reaches furthest in the push's direction (the crossover between -45° and -135°)."""
 
 
 @dataclass(frozen=True)
@@ -76,15 +85,15 @@ class Domains:
         """The lowest strategy whose hull in ``plane``, scaled by ``margin``, holds the
         point (a CoM velocity at push end, or for the paper's pick a push force); else the
         lowest whose full hull holds it (a push at the edge of every domain goes to a
-        strategy measured to recover it, not to one whose domain ends before it); the most
-        capable one when no hull does."""
+        strategy measured to recover it, not to one whose domain ends before it); when no
+        hull does, BEYOND_EVERY_HULL if it has a domain, else the most capable one."""
         names = [n for n in ORDER if n in self.points]
         xy = np.asarray(point_xy, dtype=float)[:2]
         for scale in (margin, 1.0):
             for name in names:
                 if Delaunay(scale * self.hull(name, plane)).find_simplex(xy) >= 0:
                     return name
-        return names[-1]
+        return BEYOND_EVERY_HULL if BEYOND_EVERY_HULL in names else names[-1]
 
 
 def push_end_velocity_mps(direction_deg: float, impulse_kgms: float, variant: str = "nominal",

@@ -11,7 +11,8 @@ from matplotlib.patches import Polygon
 
 from pushlab.search.domains import ORDER, Domains, mirrored
 
-COLOURS = {"hip": "tab:green", "single-step": "tab:blue", "double-step": "tab:purple"}
+COLOURS = {"hip": "tab:green", "single-step": "tab:blue", "double-step": "tab:purple",
+           "crossover": "tab:orange"}
 
 
 def plot_domains(domains: Domains, path: str | Path) -> Path:

@@ -1,0 +1,129 @@
+"""The crossover step: a lateral push's first step, across the front of the stance leg.
+
+Sideways the push unloads the far leg (:func:`pushlab.control.stepping.stepping_leg`), so
+the first step must cross the stance leg and land beyond it, the paper's open issue
+("Lateral pushes can currently cause the swing leg to collide with the stance leg. This
+behavior can be predicted and corrected for", VII). The single step's searched crossover
+controls recover up to 44 kg m/s here; above that the joint-space step lands on the
+stance foot or short of the capture point (README "Stepping"). This strategy predicts and
+corrects instead of searching: a departure from IV-A, without a control table.
+
+- The swing ankle follows a world-space path (:class:`trailing_step.FootPath`, the double
+  step's catch path and PCG, ``configs/pcg/catch_step.yaml``) whose horizontal part bends
+  in front of the stance foot's toes (:func:`via_xy`) to where the capture point will be
+  when it lands (:func:`crossover_aim`), predicted again every step of the swing as the
+  catch does (:mod:`pushlab.control.catch_step`).
+- During the swing the stance CoP is at the rear of the stance sole (:func:`stance_cop_xy`),
+  so the CoM also gains forward speed: the capture point, and with it the crossing foot,
+  moves ahead of the stance leg, and the thigh passes in front of the stance thigh instead
+  of running into it (with the CoP at the sole's point nearest the capture point, as in
+  the catch, the thighs touch at 52 kg m/s and the body falls). The cost: loaded on its
+  heel, the stance foot pivots there, by 0.7-0.8 rad at 52 kg m/s.
+- After touchdown the single step's Phases 2 and 3 follow, with Phase 3's CoM goal between
+  the two rear soles' middles (as after the double step's second step): the feet stand
+  crossed and diagonal, and the planner's pelvis over the ankles lies at the rear edge of
+  their polygon.
+
+It is judged by the recovery rule alone (``required_steps`` None, as the mixed controller):
+sideways from 44.5 kg m/s the push itself lifts the far foot and the swing's first motion
+sets it down again in place, a touchdown before the crossover's own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from pushlab.control import catch_step as catch
+from pushlab.control import trailing_step as trailing
+from pushlab.control.single_step import CATCH_PCG, SteppingStrategy
+from pushlab.control.support import clip_to_sole
+from pushlab.model import names as N
+from pushlab.model.params import HumanoidParams
+from pushlab.sim.state import SimState
+
+TOE_CLEARANCE_M = 0.06
+"""The path's midpoint passes at least this far ahead of the stance foot's toe tip."""
+
+
+def stance_cop_xy(state: SimState, stance: int, heading_rad: float) -> np.ndarray:
+    """The stance CoP during the crossover: the rear sole's heel edge (catch_step's margin
+    inside it) at the capture point's side (the capture point moved back along the heading
+    by the foot's length, clipped to the sole)."""
+    ix = state.ix
+    ahead, _ = trailing.heading_axes(stance, heading_rad)
+    behind = catch.capture_point_xy(state) - (ix.sole_toe_x_m - ix.sole_heel_x_m) * ahead
+    return clip_to_sole(state, stance, behind, catch.COP_MARGIN_M, ix.sole_mtp_x_m)
+
+
+def crossover_aim(state: SimState, stance: int, duration_s: float, heading_rad: float) -> np.ndarray:
+    """Where the crossing ankle goes [m] (xyz): its rear sole's centre catch_step.OFFSET_M
+    beyond the capture point predicted for the end of a swing of ``duration_s`` with the
+    CoP at :func:`stance_cop_xy` (:func:`catch_step.predicted_capture_point_xy`), beyond
+    meaning away from that CoP, at the stance ankle's height."""
+    cop = stance_cop_xy(state, stance, heading_rad)
+    xi = catch.predicted_capture_point_xy(state, cop, duration_s)
+    away = (xi - cop) / max(float(np.linalg.norm(xi - cop)), 1e-9)
+    ahead, _ = trailing.heading_axes(stance, heading_rad)
+    ankle = xi + catch.OFFSET_M * away - state.ix.sole_centre_m[0] * ahead
+    return np.append(ankle, state.foot_position(stance)[2])
+
+
+def via_xy(state: SimState, stance: int, start_m: np.ndarray, aim_m: np.ndarray,
+           heading_rad: float) -> np.ndarray:
+    """The path's Bézier control point [m]: the straight line's midpoint, moved ahead along
+    the heading until it lies TOE_CLEARANCE_M past the stance toe tip, and doubled out from
+    the chord (a quadratic Bézier passes through (start + 2 via + aim) / 4 halfway)."""
+    ahead, _ = trailing.heading_axes(stance, heading_rad)
+    chord = 0.5 * (start_m[:2] + aim_m[:2])
+    toe = float(state.foot_position(stance)[:2] @ ahead) + state.ix.sole_toe_x_m + TOE_CLEARANCE_M
+    middle = chord + max(0.0, toe - float(chord @ ahead)) * ahead
+    return 2.0 * middle - chord
+
+
+class CrossoverStrategy(SteppingStrategy):
+    """One crossover step (module docstring), then the single step's Phases 2 and 3."""
+
+    name = "crossover"
+    searched = False
+
+    def __init__(self, q_stance: np.ndarray, params: HumanoidParams | None = None) -> None:
+        super().__init__(q_stance, controls=(0.0, 0.0), pcg=CATCH_PCG, params=params)
+        self.name = "crossover"
+        self.required_steps = None
+        self.path_s = float(self.graph.states[self.graph.start].until["time_s"])
+
+    def _start_swing(self, state: SimState) -> None:
+        super()._start_swing(state)
+        start = state.foot_position(N.SIDES.index(self.swing)).copy()
+        self.foot_path = self._aimed(state, trailing.FootPath(start, start, state.time_s, self.path_s))
+        self._events.append(("crossover_aim", {"position_m": self.foot_path.aim_m.tolist()}))
+
+    def _aimed(self, state: SimState, path: trailing.FootPath) -> trailing.FootPath:
+        """``path`` aimed at the capture point predicted for its end, from now."""
+        stance = 1 - N.SIDES.index(self.swing)
+        left_s = max(0.0, path.start_s + path.duration_s - state.time_s)
+        aim = crossover_aim(state, stance, left_s, self.yaw)
+        return replace(path, aim_m=aim, via_xy_m=via_xy(state, stance, path.start_m, aim, self.yaw))
+
+    def torques(self, state: SimState) -> np.ndarray:
+        """The single step's torques, the path re-aimed first while the foot swings."""
+        if self.active and self.steps_done == 0 and self.foot_path is not None:
+            self.foot_path = self._aimed(state, self.foot_path)
+        return super().torques(state)
+
+    def _stance_cop(self, state: SimState) -> np.ndarray:
+        """The swing's CoP at the stance heel (:func:`stance_cop_xy`)."""
+        if self.steps_done == 0:
+            return stance_cop_xy(state, 1 - N.SIDES.index(self.swing), self.yaw)
+        return super()._stance_cop(state)
+
+    def _path_driven_hips(self) -> bool:
+        """The crossing hip followed the path: held where it landed."""
+        return True
+
+    def _centre_between_soles(self) -> bool:
+        """The crossed, diagonal feet: Phase 3's CoM goal between their soles' middles."""
+        return True
+
