@@ -114,10 +114,9 @@ class CrossoverStrategy(SteppingStrategy):
         return super().torques(state)
 
     def _stance_cop(self, state: SimState) -> np.ndarray:
-        """The swing's CoP at the stance heel (:func:`stance_cop_xy`)."""
-        if self.steps_done == 0:
-            return stance_cop_xy(state, 1 - N.SIDES.index(self.swing), self.yaw)
-        return super()._stance_cop(state)
+        """The swing's CoP at the stance heel (:func:`stance_cop_xy`); the crossover
+        swings once."""
+        return stance_cop_xy(state, 1 - N.SIDES.index(self.swing), self.yaw)
 
     def _path_driven_hips(self) -> bool:
         """The crossing hip followed the path: held where it landed."""
@@ -126,4 +125,3 @@ class CrossoverStrategy(SteppingStrategy):
     def _centre_between_soles(self) -> bool:
         """The crossed, diagonal feet: Phase 3's CoM goal between their soles' middles."""
         return True
-
