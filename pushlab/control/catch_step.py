@@ -85,8 +85,15 @@ def catch_aim(state: SimState, front: int, duration_s: float, heading_rad: float
     with (backward 49 kg m/s: it crept over the heel and fell)."""
     xi = predicted_capture_point_xy(state, stance_cop_xy(state, front), duration_s)
     ahead, outward = heading_axes(front, heading_rad)
-    ankle = xi + OFFSET_M * outward - state.ix.sole_centre_m[0] * ahead
-    return np.append(ankle, state.foot_position(front)[2])
+    return ankle_for_sole_centre(state, xi + OFFSET_M * outward, ahead, front)
+
+
+def ankle_for_sole_centre(state: SimState, sole_xy: np.ndarray, ahead_xy: np.ndarray,
+                          level_with: int) -> np.ndarray:
+    """The ankle position [m] (xyz) that puts a swing foot's rear sole centre at
+    ``sole_xy`` with the foot along ``ahead_xy``, at foot ``level_with``'s ankle height."""
+    ankle = sole_xy - state.ix.sole_centre_m[0] * ahead_xy
+    return np.append(ankle, state.foot_position(level_with)[2])
 
 
 def predicted_capture_point_xy(state: SimState, cop_xy: np.ndarray, duration_s: float) -> np.ndarray:

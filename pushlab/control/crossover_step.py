@@ -37,7 +37,7 @@ import numpy as np
 
 from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
-from pushlab.control.single_step import CATCH_PCG, SteppingStrategy
+from pushlab.control.single_step import CATCH_PCG, SteppingStrategy, path_duration_s
 from pushlab.control.support import clip_to_sole
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
@@ -66,8 +66,7 @@ def crossover_aim(state: SimState, stance: int, duration_s: float, heading_rad: 
     xi = catch.predicted_capture_point_xy(state, cop, duration_s)
     away = (xi - cop) / max(float(np.linalg.norm(xi - cop)), 1e-9)
     ahead, _ = trailing.heading_axes(stance, heading_rad)
-    ankle = xi + catch.OFFSET_M * away - state.ix.sole_centre_m[0] * ahead
-    return np.append(ankle, state.foot_position(stance)[2])
+    return catch.ankle_for_sole_centre(state, xi + catch.OFFSET_M * away, ahead, stance)
 
 
 def via_xy(state: SimState, stance: int, start_m: np.ndarray, aim_m: np.ndarray,
@@ -92,7 +91,7 @@ class CrossoverStrategy(SteppingStrategy):
         super().__init__(q_stance, controls=(0.0, 0.0), pcg=CATCH_PCG, params=params)
         self.name = "crossover"
         self.required_steps = None
-        self.path_s = float(self.graph.states[self.graph.start].until["time_s"])
+        self.path_s = path_duration_s(self.graph)
 
     def _start_swing(self, state: SimState) -> None:
         super()._start_swing(state)

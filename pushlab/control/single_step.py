@@ -494,15 +494,21 @@ class SteppingStrategy(StanceController):
 
 
 def _trailing_graph(name: str) -> tuple[PoseControlGraph, float]:
-    """A double step's second-pass graph (``configs/pcg/<name>.yaml``) and its start
-    state's duration, which is the trailing foot's path time; a start state that does
-    not end on time is refused."""
+    """A double step's second-pass graph (``configs/pcg/<name>.yaml``) and its
+    :func:`path_duration_s`."""
     graph = PoseControlGraph.load(PCG_DIR / f"{name}.yaml")
+    return graph, path_duration_s(graph)
+
+
+def path_duration_s(graph: PoseControlGraph) -> float:
+    """The start state's duration, which is the swing foot's path time in a graph whose
+    swing hip follows a :class:`trailing_step.FootPath`; a start state that does not end
+    on time is refused."""
     lift = graph.states[graph.start].until
     if "time_s" not in lift:
         raise ValueError(f"PCG {graph.name!r}: the start state must end on time_s (the "
-                         f"trailing foot's path duration), got {lift}")
-    return graph, float(lift["time_s"])
+                         f"swing foot's path duration), got {lift}")
+    return float(lift["time_s"])
 
 
 def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str, share: float = 1.0) -> np.ndarray:
