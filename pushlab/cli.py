@@ -292,6 +292,82 @@ def limits(
     err.print(results[0]["assumptions"])
 
 
+@app.command("sagittal-bound")
+def sagittal_bound(
+    joints: Annotated[str, typer.Option(help="Joint sets, comma-separated: ankle, ankle+hip, "
+                                             "ankle+hip+waist, all.")] = "ankle,ankle+hip,all",
+    directions: Annotated[str, typer.Option(help="0 (forward) and/or 180 (backward).")] = "0,180",
+    reaction: Annotated[str, typer.Option(help="latency (free from the push's end, DESIGN) or "
+                                               "instant (from its start).")] = "latency",
+    hip_max_deg: Annotated[str, typer.Option(help="Hip flexion limits to solve for, comma-separated "
+                                                  "[deg] (default: the model's range).")] = "",
+    variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
+    nodes: Annotated[int, typer.Option(help="Collocation intervals over the 3 s horizon.")] = 150,
+    plot: Annotated[Path | None, typer.Option(callback=output_path,
+                                              help="Draw each solve's motion to this PNG.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the bounds as JSON.")] = False,
+) -> None:
+    """Optimal-control bound on the impulse recoverable in place (sagittal plane): what any
+    controller of the chosen joints can at best recover."""
+    from rich.progress import track
+
+    from pushlab.search.sagittal_bound import (
+        JOINT_SETS,
+        REACTIONS,
+        in_place_bound,
+        sagittal_body,
+        with_hip_limit,
+    )
+
+    dirs = _parse_directions(directions)
+    sets = [j.strip() for j in joints.split(",") if j.strip()]
+    _check_names(variant=variant)
+    for name in sets:
+        if name not in JOINT_SETS:
+            raise BadInput(f"--joints: unknown joint set {name!r} (known: {', '.join(JOINT_SETS)})")
+    for d in dirs:
+        if d not in (0.0, 180.0):
+            raise BadInput(f"--directions: the sagittal bound takes 0 and 180, got {d:g}")
+    if reaction not in REACTIONS:
+        raise BadInput(f"--reaction: one of {', '.join(REACTIONS)}, got {reaction!r}")
+    if nodes < 30 or nodes % 15:
+        raise BadInput(f"--nodes: a multiple of 15 from 30 (the 0.2 s push must span whole "
+                       f"intervals), got {nodes}")
+    caps = _parse_floats("--hip-max-deg", hip_max_deg) if hip_max_deg.strip() else [None]
+    body = sagittal_body(variant)
+    for cap in caps:
+        if cap is not None:
+            try:
+                with_hip_limit(body, cap)
+            except ValueError as exc:
+                raise BadInput(f"--hip-max-deg: {exc}") from exc
+    results = []
+    for d, name, cap in track([(d, n, c) for d in dirs for n in sets for c in caps],
+                              description="solving", console=err):
+        try:
+            results.append(in_place_bound(d, name, variant=variant, nodes=nodes, reaction=reaction,
+                                          hip_flex_max_deg=cap))
+        except RuntimeError as exc:   # IPOPT found no solution; the other cases still count
+            err.print(f"[red]{d:g}°, {name}, hip limit {cap}: no solution ({exc})[/red]")
+    if not results:
+        raise typer.Exit(1)
+    if plot is not None:
+        from pushlab.search.sagittal_bound_plot import plot_bounds
+
+        err.print(f"plot: {plot_bounds(results, plot)}")
+    summaries = [{k: v for k, v in r.items() if k != "trajectory"} for r in results]
+    if as_json:
+        _emit_json(summaries)
+        return
+    table = Table("direction [deg]", "joints", "hip limit [deg]", "ΔP bound [kg m/s]", "ΔP/M [m/s]",
+                  "peak hip flexion [deg]", title=f"in-place optimal-control bound, {variant}, {reaction}")
+    for r in summaries:
+        table.add_row(f"{r['direction_deg']:g}", r["joints"], f"{r['hip_flex_max_deg']:.0f}",
+                      f"{r['max_impulse_kgms']:.2f}", f"{r['max_impulse_per_mass_mps']:.3f}",
+                      f"{r['peak_flexion_deg']['hip']:.0f}")
+    Console().print(table)
+
+
 @app.command()
 def campaign(
     config: Annotated[Path, typer.Argument(help="Campaign YAML (schema: README \"Campaigns\").")],

@@ -59,6 +59,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ["campaign", f"{REPO}/configs/demo.yaml", "--out", "--resume"],
     ["search-steps", f"{REPO}/configs/search_steps.yaml", "--out", "--json"],
     ["domains", "--plot", "--json"],
+    ["sagittal-bound", "--plot", "--json"],
     ["rl", "train", "--config", f"{REPO}/configs/ppo.yaml", "--out", "--json"],
 ])
 def test_an_output_path_that_is_another_option_is_refused(args: list[str], tmp_path) -> None:

@@ -1,0 +1,183 @@
+"""The sagittal optimal-control bound: its body, its dynamics and the bound's ordering."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from pushlab.search.limits import stance_support
+from pushlab.search.sagittal_bound import (
+    dynamics,
+    holding_torques_nm,
+    in_place_bound,
+    sagittal_body,
+    stance_torques,
+)
+from pushlab.sim.push import PushSpec
+from pushlab.sim.trial import TrialSpec, run_trial
+
+NODES = 60
+"""A coarse mesh (50 ms) keeps a solve to a few seconds; README numbers use 150 (20 ms)."""
+
+
+@pytest.fixture(scope="module")
+def body():
+    return sagittal_body()
+
+
+@pytest.fixture(scope="module")
+def model(body):
+    return dynamics(body)
+
+
+def test_the_chain_carries_the_whole_body_and_its_com(body) -> None:
+    com, _ = stance_support()
+    assert body.total_mass_kg == pytest.approx(75.0, abs=1e-9)
+    chain_x = (body.mass_kg @ body.com_m[:, 0] + body.feet_mass_kg * body.feet_com_x_m) / body.total_mass_kg
+    assert chain_x == pytest.approx(com[0], abs=1e-9)
+
+
+def test_holding_torques_put_the_cop_under_the_com(body, model) -> None:
+    """Static equilibrium: with the torques that cancel every acceleration the floor carries
+    the weight, with no horizontal force, at the CoM's projection."""
+    theta = ca.DM([0.05, -0.02, 0.1, 0.2])
+    zero = ca.DM.zeros(4)
+    tau = ca.SX.sym("tau", 4)
+    accel = model(theta, zero, tau, 0.0)[0]
+    a_of_tau = ca.Function("a", [tau], [accel])
+    jac = np.array(ca.Function("j", [tau], [ca.jacobian(accel, tau)])(zero))
+    hold = -np.linalg.solve(jac, np.array(a_of_tau(zero)).ravel())
+    accel, fx, fz, moment, com_x, _, _ = (np.array(v).ravel() for v in model(theta, zero, hold, 0.0))
+    assert np.abs(accel).max() < 1e-9
+    assert float(fx[0]) == pytest.approx(0.0, abs=1e-9)
+    assert float(fz[0]) == pytest.approx(body.total_mass_kg * body.gravity_mps2, rel=1e-12)
+    assert -float(moment[0]) / float(fz[0]) == pytest.approx(float(com_x[0]), abs=1e-12)
+
+
+def test_free_motion_conserves_energy(model) -> None:
+    """Unactuated and unpushed, the chain's Lagrange equations keep its energy (RK4, 1 ms)."""
+    state = np.array([0.05, -0.1, 0.15, -0.05, 0.0, 0.0, 0.0, 0.0])
+    zero = np.zeros(4)
+
+    def rate(x: np.ndarray) -> np.ndarray:
+        return np.concatenate([x[4:], np.array(model(x[:4], x[4:], zero, 0.0)[0]).ravel()])
+
+    energy = [float(model(state[:4], state[4:], zero, 0.0)[6])]
+    dt = 1e-3
+    for _ in range(300):
+        k1 = rate(state)
+        k2 = rate(state + 0.5 * dt * k1)
+        k3 = rate(state + 0.5 * dt * k2)
+        k4 = rate(state + dt * k3)
+        state = state + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        energy.append(float(model(state[:4], state[4:], zero, 0.0)[6]))
+    assert np.abs(state[4:]).max() > 0.5   # it did fall
+    assert np.ptp(energy) < 1e-6 * abs(energy[0])
+
+
+def _stance_push_end(body, model, impulse_kgms: float, duration_s: float = 0.2) -> tuple[float, float]:
+    """RK4 (1 ms) of the chain under the stance controller and a forward chest push: the
+    CoM velocity [m/s] and the CoP ahead of the ankles [m] when the push ends."""
+    stance = stance_torques(body, model)
+    force = impulse_kgms / duration_s
+    dt = 1e-3
+
+    def rate(x: np.ndarray) -> np.ndarray:
+        tau = np.array(stance(x[:4], x[4:])).ravel()
+        return np.concatenate([x[4:], np.array(model(x[:4], x[4:], tau, force)[0]).ravel()])
+
+    x = np.zeros(8)
+    for _ in range(round(duration_s / dt)):
+        k1 = rate(x)
+        k2 = rate(x + 0.5 * dt * k1)
+        k3 = rate(x + 0.5 * dt * k2)
+        k4 = rate(x + dt * k3)
+        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    th = ca.SX.sym("th", 4)
+    com_x = ca.Function("c", [th], [model(th, ca.DM.zeros(4), ca.DM.zeros(4), 0.0)[4]])
+    com_vel = float(ca.Function("v", [th], [ca.jtimes(com_x(th), th, ca.DM(x[4:]))])(x[:4]))
+    out = model(x[:4], x[4:], np.array(stance(x[:4], x[4:])).ravel(), force)
+    return com_vel, -float(out[3]) / float(out[2]) - body.joint_m[0][0]
+
+
+def test_the_stance_model_holds_the_pose_and_resists_a_lean(body, model) -> None:
+    hold = holding_torques_nm(model)
+    stance = stance_torques(body, model)
+    assert np.array(stance(np.zeros(4), np.zeros(4))).ravel() == pytest.approx(hold, abs=1e-9)
+    leaning = np.array(stance(np.full(4, 0.05), np.zeros(4))).ravel()
+    assert leaning[0] < hold[0]                                  # the ankle pushes back
+
+
+def test_the_push_phase_moves_the_com_as_the_3d_stance_does(body, model) -> None:
+    """The stance controller's response to the push is what the bound starts from: its CoM
+    velocity at push end must be the 3-D model's (a rigid pinned body gives 1.23 ΔP/M)."""
+    impulse = 20.0
+    trial = run_trial(TrialSpec("stance", PushSpec(direction_deg=0.0, force_n=impulse / 0.2)))
+    measured = trial.record["com_vel_at_push_end_mps"][0]
+    com_vel, cop_m = _stance_push_end(body, model, impulse)
+    assert com_vel == pytest.approx(measured, rel=0.02)
+    assert 0.0 < cop_m < body.toe_x_m - body.joint_m[0][0]      # the ankles resist on the sole
+
+
+@pytest.fixture(scope="module")
+def bounds() -> dict:
+    return {(d, j, r, cap): in_place_bound(d, j, nodes=NODES, reaction=r, hip_flex_max_deg=cap)
+            for d, j, r, cap in [(0.0, "ankle", "latency", None), (0.0, "ankle+hip", "latency", None),
+                                 (0.0, "ankle+hip", "latency", 45.0), (0.0, "ankle", "instant", None),
+                                 (180.0, "ankle", "latency", None)]}
+
+
+def test_more_freedom_recovers_more(bounds, body) -> None:
+    impulse = {k: r["max_impulse_kgms"] for k, r in bounds.items()}
+    ankle = impulse[0.0, "ankle", "latency", None]
+    assert 0.0 < impulse[180.0, "ankle", "latency", None] < ankle
+    assert ankle < impulse[0.0, "ankle+hip", "latency", 45.0] < impulse[0.0, "ankle+hip", "latency", None]
+    assert ankle < impulse[0.0, "ankle", "instant", None]
+    hip = bounds[0.0, "ankle+hip", "latency", 45.0]["peak_flexion_deg"]["hip"]
+    assert hip == pytest.approx(45.0, abs=0.5)
+    assert bounds[0.0, "ankle", "latency", None]["peak_flexion_deg"]["hip"] < 10.0
+
+
+def test_the_ankle_strategy_meets_its_bound_from_below(bounds) -> None:
+    """The 3-D ankle strategy falls just above the ankle-only bound and recovers just below
+    it: the bound bounds, and IPOPT's optimum is not far below the physical one."""
+    bound = bounds[0.0, "ankle", "latency", None]["max_impulse_kgms"]
+
+    def recovered(impulse: float) -> bool:
+        push = PushSpec(direction_deg=0.0, force_n=impulse / 0.2)
+        return run_trial(TrialSpec("ankle", push)).outcome.recovered
+
+    assert not recovered(1.05 * bound)
+    assert recovered(0.95 * bound)
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"direction_deg": 90.0}, "direction 0 or 180"),
+    ({"joints": "knee"}, "joints must be one of"),
+    ({"duration_s": 0.205}, "whole intervals"),
+    ({"reaction": "late"}, "reaction must be one of"),
+    ({"hip_flex_max_deg": 130.0}, "hip_flex_max_deg must lie in"),
+])
+def test_bad_arguments_are_refused(kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        in_place_bound(**kwargs)
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["--reaction", "late"], "late"),
+    (["--hip-max-deg", "150"], "150"),
+    (["--joints", "knee"], "knee"),
+    (["--directions", "90"], "90"),
+    (["--nodes", "40"], "40"),
+])
+def test_the_cli_refuses_bad_input_naming_it(args: list[str], named: str) -> None:
+    out = subprocess.run([sys.executable, "-m", "pushlab", "sagittal-bound", *args], capture_output=True,
+                         text=True, env={**os.environ, "MUJOCO_GL": "egl"}, timeout=120)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0] and out.stdout == ""
