@@ -314,8 +314,8 @@ def sagittal_bound(
     from pushlab.search.sagittal_bound import (
         JOINT_SETS,
         REACTIONS,
-        in_place_bound,
         sagittal_body,
+        solve_nested,
         with_hip_limit,
     )
 
@@ -341,14 +341,16 @@ def sagittal_bound(
                 with_hip_limit(body, cap)
             except ValueError as exc:
                 raise BadInput(f"--hip-max-deg: {exc}") from exc
+    cases = sorted(((d, n, c) for d in dirs for n in sets for c in caps),
+                   key=lambda case: (case[0], len(JOINT_SETS[case[1]]), case[2] or 0.0))
     results = []
-    for d, name, cap in track([(d, n, c) for d in dirs for n in sets for c in caps],
-                              description="solving", console=err):
-        try:
-            results.append(in_place_bound(d, name, variant=variant, nodes=nodes, reaction=reaction,
-                                          hip_flex_max_deg=cap))
-        except RuntimeError as exc:   # IPOPT found no solution; the other cases still count
-            err.print(f"[red]{d:g}°, {name}, hip limit {cap}: no solution ({exc})[/red]")
+    for r in track(solve_nested(cases, variant=variant, nodes=nodes, reaction=reaction), total=len(cases),
+                   description="solving", console=err):
+        if "error" in r:   # IPOPT found no solution; the other cases still count
+            err.print(f"[red]{r['direction_deg']:g}°, {r['joints']}, hip limit {r['hip_flex_max_deg']}: "
+                      f"no solution ({r['error']})[/red]")
+        else:
+            results.append(r)
     if not results:
         raise typer.Exit(1)
     if plot is not None:

@@ -10,12 +10,14 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from pushlab.search import sagittal_bound
 from pushlab.search.limits import stance_support
 from pushlab.search.sagittal_bound import (
     dynamics,
     holding_torques_nm,
     in_place_bound,
     sagittal_body,
+    solve_nested,
     stance_torques,
 )
 from pushlab.sim.push import PushSpec
@@ -126,27 +128,54 @@ def test_the_push_phase_moves_the_com_as_the_3d_stance_does(body, model) -> None
 
 @pytest.fixture(scope="module")
 def bounds() -> dict:
-    return {(d, j, r, cap): in_place_bound(d, j, nodes=NODES, reaction=r, hip_flex_max_deg=cap)
-            for d, j, r, cap in [(0.0, "ankle", "latency", None), (0.0, "ankle+hip", "latency", None),
-                                 (0.0, "ankle+hip", "latency", 45.0), (0.0, "ankle", "instant", None),
-                                 (180.0, "ankle", "latency", None)]}
+    nested = solve_nested([(0.0, "ankle", None), (0.0, "ankle+hip", 45.0), (0.0, "ankle+hip", None),
+                           (180.0, "ankle", None)], nodes=NODES)
+    out = {(r["direction_deg"], r["joints"], "latency", r["hip_flex_max_deg"]): r for r in nested}
+    out[0.0, "ankle", "instant", 120.0] = in_place_bound(0.0, "ankle", nodes=NODES, reaction="instant")
+    return out
 
 
-def test_more_freedom_recovers_more(bounds, body) -> None:
+def test_more_freedom_recovers_more(bounds) -> None:
     impulse = {k: r["max_impulse_kgms"] for k, r in bounds.items()}
-    ankle = impulse[0.0, "ankle", "latency", None]
-    assert 0.0 < impulse[180.0, "ankle", "latency", None] < ankle
-    assert ankle < impulse[0.0, "ankle+hip", "latency", 45.0] < impulse[0.0, "ankle+hip", "latency", None]
-    assert ankle < impulse[0.0, "ankle", "instant", None]
-    hip = bounds[0.0, "ankle+hip", "latency", 45.0]["peak_flexion_deg"]["hip"]
-    assert hip == pytest.approx(45.0, abs=0.5)
-    assert bounds[0.0, "ankle", "latency", None]["peak_flexion_deg"]["hip"] < 10.0
+    ankle = impulse[0.0, "ankle", "latency", 120.0]
+    assert 0.0 < impulse[180.0, "ankle", "latency", 120.0] < ankle
+    assert ankle < impulse[0.0, "ankle+hip", "latency", 45.0] < impulse[0.0, "ankle+hip", "latency", 120.0]
+    assert ankle < impulse[0.0, "ankle", "instant", 120.0]
+    hip_peak = bounds[0.0, "ankle+hip", "latency", 45.0]["peak_flexion_deg"]["hip"]
+    assert hip_peak == pytest.approx(45.0, abs=0.5)
+    assert bounds[0.0, "ankle", "latency", 120.0]["peak_flexion_deg"]["hip"] < 10.0
+
+
+def test_nested_solves_never_fall_below_a_narrower_case(monkeypatch) -> None:
+    """A wider case whose cold solve ends in a worse local optimum is solved again from the
+    narrower motion; if that ends lower too, the narrower motion is its result."""
+    cold = {("ankle", None): 25.0, ("ankle+hip", 30.0): 28.0, ("ankle+hip", None): 27.0,
+            ("all", None): 20.0}
+    warm = {("ankle+hip", None): 31.0, ("all", None): 30.0}
+    calls = []
+
+    def fake(direction, joints, *, hip_flex_max_deg, warm_start, **_):
+        calls.append((joints, hip_flex_max_deg, warm_start is not None))
+        table = cold if warm_start is None else warm
+        peak = 5.0 if joints == "ankle" else (hip_flex_max_deg or 120.0)
+        return {"direction_deg": direction, "joints": joints, "hip_flex_max_deg": hip_flex_max_deg or 120.0,
+                "max_impulse_kgms": table[joints, hip_flex_max_deg], "peak_flexion_deg": {"hip": peak}}
+
+    monkeypatch.setattr(sagittal_bound, "in_place_bound", fake)
+    out = list(solve_nested([(0.0, "ankle", None), (0.0, "ankle+hip", 30.0), (0.0, "ankle+hip", None),
+                             (0.0, "all", None)]))
+    assert [r["max_impulse_kgms"] for r in out] == [25.0, 28.0, 31.0, 31.0]
+    started = {"joints": "ankle+hip", "hip_flex_max_deg": 30.0}
+    assert [r["warm_start"] for r in out[:3]] == [None, None, started]
+    assert out[3]["motion_of"] == {"joints": "ankle+hip", "hip_flex_max_deg": 120.0}
+    assert out[3]["joints"] == "all" and out[3]["warm_start"] is None
+    assert calls.count(("ankle", None, True)) == 0     # nothing narrower to start from
 
 
 def test_the_ankle_strategy_meets_its_bound_from_below(bounds) -> None:
     """The 3-D ankle strategy falls just above the ankle-only bound and recovers just below
     it: the bound bounds, and IPOPT's optimum is not far below the physical one."""
-    bound = bounds[0.0, "ankle", "latency", None]["max_impulse_kgms"]
+    bound = bounds[0.0, "ankle", "latency", 120.0]["max_impulse_kgms"]
 
     def recovered(impulse: float) -> bool:
         push = PushSpec(direction_deg=0.0, force_n=impulse / 0.2)

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import casadi as ca
@@ -234,14 +235,17 @@ def with_hip_limit(body: SagittalBody, hip_flex_max_deg: float) -> SagittalBody:
 
 def in_place_bound(direction_deg: float = 0.0, joints: str = "ankle+hip", *, variant: str = "nominal",
                    duration_s: float = 0.2, horizon_s: float = 3.0, nodes: int = 300,
-                   reaction: str = "latency", hip_flex_max_deg: float | None = None) -> dict:
+                   reaction: str = "latency", hip_flex_max_deg: float | None = None,
+                   warm_start: dict | None = None) -> dict:
     """The largest impulse [kg m/s] along ``direction_deg`` (0 forward or 180 backward)
     recoverable in place with the joints of ``JOINT_SETS[joints]`` (module docstring).
 
     ``reaction`` "latency": the joints are free from the push's end (DESIGN's latency, the
     stance controller holding until then); "instant": from its start (a relaxation that
     bounds any controller, latency or not). ``hip_flex_max_deg`` narrows the hip's range
-    (the 3-D model allows 120°): how far the trunk must bow for a given push.
+    (the 3-D model allows 120°): how far the trunk must bow for a given push. ``warm_start``
+    is an earlier result on the same mesh whose motion IPOPT starts from (a feasible one
+    when this problem only widens its joints or ranges; see :func:`solve_nested`).
     """
     if reaction not in REACTIONS:
         raise ValueError(f"reaction must be one of {REACTIONS}, got {reaction!r}")
@@ -303,7 +307,16 @@ def in_place_bound(direction_deg: float = 0.0, joints: str = "ankle+hip", *, var
     opti.subject_to(opti.bounded(-math.radians(UPRIGHT_DEG), th[3, nodes], math.radians(UPRIGHT_DEG)))
     opti.subject_to(push >= 0)
     opti.minimize(-push + 1e-7 * ca.sumsqr(tau))
-    opti.set_initial(push, 100.0)
+    if warm_start is None:
+        opti.set_initial(push, 100.0)
+    else:
+        start_motion = warm_start["trajectory"]
+        if len(start_motion["time_s"]) != nodes + 1:
+            raise ValueError(f"warm_start has {len(start_motion['time_s']) - 1} intervals, not {nodes}")
+        opti.set_initial(push, warm_start["max_impulse_kgms"] / duration_s)
+        opti.set_initial(th, np.array(start_motion["pitch_rad"]))
+        opti.set_initial(om, np.array(start_motion["pitch_rate_radps"]))
+        opti.set_initial(tau, np.array([start_motion["torque_nm"][j] for j in JOINTS]))
     opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "max_iter": 5000})
     solution = opti.solve()
     pitch = np.atleast_2d(solution.value(th))
@@ -334,9 +347,60 @@ def in_place_bound(direction_deg: float = 0.0, joints: str = "ankle+hip", *, var
         "least_flexion_deg": dict(zip(JOINTS, np.degrees(flex.min(axis=1)).round(1).tolist(), strict=True)),
         "trajectory": {
             "time_s": (dt * np.arange(nodes + 1)).tolist(),
+            "pitch_rad": pitch.tolist(),
+            "pitch_rate_radps": rate.tolist(),
             "flexion_deg": dict(zip(JOINTS, np.degrees(flex).tolist(), strict=True)),
             "torque_nm": dict(zip(JOINTS, torque.tolist(), strict=True)),
             "cop_from_ankle_m": (-moment / fz - body.joint_m[0][0]).tolist(),
             "com_from_ankle_m": (com_traj - body.joint_m[0][0]).tolist(),
         },
     }
+
+
+def solve_nested(cases: list[tuple[float, str, float | None]], **options: object) -> Iterator[dict]:
+    """:func:`in_place_bound` for each (direction, joint set, hip limit) case, in the given
+    order, never below a narrower case's bound.
+
+    A case solved from rest can end in a worse local optimum than a case it contains (a
+    smaller joint set, or a hip that stayed within this one's limit): that case's motion
+    is feasible here too. Then the case is solved again from that motion and the better
+    of the two kept (``warm_start`` names the case it started from); should IPOPT still end
+    lower, the narrower motion itself is this case's best (``motion_of`` names it). A case
+    with no solution at all yields ``{"error": message}`` with the case's keys.
+    """
+    done: list[dict] = []
+    for direction, joints, cap in cases:
+        inside = [r for r in done if r["direction_deg"] == direction
+                  and set(JOINT_SETS[r["joints"]]) <= set(JOINT_SETS[joints])
+                  and (cap is None or r["peak_flexion_deg"]["hip"] <= cap + 0.1)]
+        best_inside = max(inside, key=_impulse, default=None)
+        found = [_solve_or_error(direction, joints, cap, None, options)]
+        if best_inside is not None and _impulse(found[0]) < _impulse(best_inside):
+            found.append(_solve_or_error(direction, joints, cap, best_inside, options))
+        result = max(found, key=_impulse)
+        if best_inside is not None and _impulse(result) < _impulse(best_inside):
+            limit = next((f["hip_flex_max_deg"] for f in found if "error" not in f), cap)
+            result = {**best_inside, "joints": joints, "hip_flex_max_deg": limit, "warm_start": None,
+                      "motion_of": _case_of(best_inside)}
+        if "error" not in result:
+            done.append(result)
+        yield result
+
+
+def _impulse(result: dict) -> float:
+    return result.get("max_impulse_kgms", -math.inf)
+
+
+def _case_of(result: dict) -> dict:
+    return {"joints": result["joints"], "hip_flex_max_deg": result["hip_flex_max_deg"]}
+
+
+def _solve_or_error(direction: float, joints: str, cap: float | None, start: dict | None,
+                    options: dict) -> dict:
+    try:
+        result = in_place_bound(direction, joints, hip_flex_max_deg=cap, warm_start=start, **options)
+    except RuntimeError as exc:   # IPOPT found no solution
+        return {"direction_deg": direction, "joints": joints, "hip_flex_max_deg": cap, "error": str(exc)}
+    result["warm_start"] = None if start is None else _case_of(start)
+    result["motion_of"] = None
+    return result
