@@ -24,8 +24,8 @@ from pushlab.sim.push import PushSpec
 from pushlab.sim.state import SimState
 from pushlab.sim.trial import TrialSpec, run_trial
 
-FORWARD_KGMS = 30.0
-"""Beyond every in-place strategy's forward max (hip: 25 kg m/s)."""
+FORWARD_KGMS = 35.0
+"""Beyond every in-place strategy's forward max (hip: 31.6 kg m/s)."""
 
 
 @pytest.fixture(scope="module")

@@ -5,11 +5,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 import pytest
 
 from pushlab.control import hip as H
 from pushlab.log.mcap_log import read_mcap, write_mcap
+from pushlab.model.names import JOINT_NAMES
 from pushlab.sim.push import PushSpec
 from pushlab.sim.trial import TrialSpec, run_trial, stance_pose
 
@@ -44,11 +46,13 @@ def test_hip_yields_until_the_com_velocity_turns_then_regains_over_beta1() -> No
     state = _State(com_vel=np.array([0.4, 0.0, 0.0]))
     hip.reset(state)
     hip.activate(state)
-    flex = hip._hip_flex
+    flex, waist = hip._hip_flex, hip._waist_flex
     assert hip.phase == "yield"
     for t, v in ((0.1, 0.3), (0.2, 0.05)):
         state.time_s, state.com_vel = t, np.array([v, 0.02, 0.0])
-        assert hip.kp_scale(state)[flex] == pytest.approx(H.HIP_YIELD_KP_FRACTION)
+        scale = hip.kp_scale(state)
+        assert scale[flex] == pytest.approx(H.HIP_YIELD_KP_FRACTION)
+        assert scale[waist] == pytest.approx(H.WAIST_YIELD_KP_FRACTION)
     state.time_s, state.com_vel = 0.3, np.array([-0.001, 0.02, 0.0])
     scale = hip.kp_scale(state)
     assert hip.phase == "recovery" and scale[flex] == pytest.approx(H.HIP_YIELD_KP_FRACTION)
@@ -58,6 +62,76 @@ def test_hip_yields_until_the_com_velocity_turns_then_regains_over_beta1() -> No
         assert hip.kp_scale(state)[flex] == pytest.approx(expected)
     others = np.delete(np.arange(30), flex)
     assert np.all(hip.kp_scale(state)[others] == 1.0)
+
+
+@pytest.mark.parametrize("heading_deg, share", [
+    (0.0, H.WAIST_SYNERGY), (H.WAIST_CONE_DEG / 2, H.WAIST_SYNERGY / 2),
+    (-H.WAIST_CONE_DEG / 2, H.WAIST_SYNERGY / 2), (-H.WAIST_CONE_DEG, 0.0), (40.0, 0.0)])
+def test_the_waist_joins_the_synergy_straight_ahead_and_fades_out_towards_the_diagonal(
+        heading_deg: float, share: float) -> None:
+    hip = H.HipStrategy(stance_pose("nominal"))
+    a = np.radians(heading_deg)
+    state = _State(com_vel=0.4 * np.array([np.cos(a), np.sin(a), 0.0]))
+    hip.reset(state)
+    hip.activate(state)
+    assert hip.phase == "yield" and hip.waist_share == pytest.approx(share, abs=1e-12)
+
+
+def _settled_state():
+    from pushlab.model.builder import load
+    from pushlab.sim.index import ModelIndex
+    from pushlab.sim.state import SimState
+    from pushlab.sim.trial import settled_state
+
+    model, _ = load("nominal")
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, settled_state("nominal")[0], mujoco.mjtState.mjSTATE_INTEGRATION)
+    mujoco.mj_forward(model, data)
+    return SimState(model, data, ModelIndex.of(model))
+
+
+def test_the_synergy_acts_only_against_the_initial_com_velocity() -> None:
+    """III-B's synergy is for forward motion: with the Eq. 1 force along ṗ_0 (the CoM
+    swinging back in recovery) it is zero; against ṗ_0 it flexes both hips, and while
+    yielding the waist carries their sum times the waist share."""
+    state = _settled_state()
+    hip = H.HipStrategy(stance_pose("nominal"))
+    hip.reset(state)
+    hip.activate(state)
+    hip._phase, hip.v0, hip.waist_share = "yield", np.array([0.4, 0.0]), H.WAIST_SYNERGY
+    share = np.array([0.5, 0.5])
+    assert not hip._synergy(state, np.array([50.0, 0.0]), share).any()
+    tau = hip._synergy(state, np.array([-50.0, 0.0]), share)
+    hips = tau[hip._hip_flex]
+    assert np.all(hips > 0) and hips == pytest.approx(hips[::-1], rel=0.05)
+    assert tau[hip._waist_flex] == pytest.approx(H.WAIST_SYNERGY * hips.sum())
+    assert np.count_nonzero(tau) == 3
+    hip._phase = "recovery"
+    assert hip._synergy(state, np.array([-50.0, 0.0]), share)[hip._waist_flex] == 0.0
+
+
+def test_the_hip_strategy_recovers_a_forward_push_the_ankle_strategy_does_not() -> None:
+    """29 kg m/s forward: 1.13x the ankle strategy's max (25.6), 0.92x the hip's (31.6)."""
+    push = _push(0, 29)
+    assert not run_trial(TrialSpec("ankle", push)).record["recovered"]
+    hip = run_trial(TrialSpec("hip", push))
+    assert hip.record["recovered"], hip.record["failure_reason"]
+    assert hip.record["steps_taken"] == 0
+    waist = hip.episode.qpos[:, 7 + JOINT_NAMES.index("waist_flex")]
+    assert waist.max() - waist[0] > np.radians(30)
+
+
+def test_mirrored_diagonal_pushes_bend_the_waist_alike_and_mirror_the_com_path() -> None:
+    """±15°, 30 kg m/s: inside the waist's cone, where its share depends on |heading|."""
+    a, b = (run_trial(TrialSpec("hip", _push(d, 30))) for d in (15, -15))
+    assert a.record["recovered"] and b.record["recovered"]
+    n = min(a.episode.n_steps, b.episode.n_steps)
+    ca, cb = a.episode.com_m[:n], b.episode.com_m[:n]
+    assert cb[:, 0] == pytest.approx(ca[:, 0], abs=1e-3)
+    assert cb[:, 1] == pytest.approx(-ca[:, 1], abs=1e-3)
+    waist = 7 + JOINT_NAMES.index("waist_flex")
+    assert b.episode.qpos[:n, waist] == pytest.approx(a.episode.qpos[:n, waist], abs=1e-2)
+    assert a.episode.qpos[:n, waist].max() > np.radians(20)
 
 
 def test_hip_falls_back_to_the_ankle_strategy_for_other_than_forward_pushes() -> None:

@@ -15,9 +15,19 @@ Departures from the paper, each needed for the mechanism to work on this model:
 - The stance ankles comply while the hip acts (kp 0, kd 30 %, regaining with the hip):
   the hip's reaction must swing the legs back so the pelvis moves back under the trunk;
   a stiff ankle passes it to the feet and pulls the CoP back from the toes.
-- The synergy fades to zero as the trunk pitch approaches TRUNK_PITCH_RANGE_RAD while
-  yielding. The Eq. 1 force grows as the CoM moves forward, so without a bound the
-  synergy is positive feedback and folds the trunk to the floor.
+- The waist bends with the hips: while yielding its flexion carries the hips' summed
+  synergy torque (WAIST_SYNERGY), so the synergy's torques on the pelvis cancel and it
+  pitches the trunk above the waist against the legs; the waist kp yields
+  (WAIST_YIELD_KP_FRACTION) and regains with the hips'. The trunk above the waist is the
+  larger flywheel (the in-place optimal-control bound, :mod:`pushlab.search.sagittal_bound`,
+  rises from 1.23x to 1.6x the ankle-only bound when the waist is free). The waist's part
+  fades out as the CoM heading at reaction start leaves straight ahead
+  (WAIST_CONE_DEG): on a diagonal push the foot on the pusher's side carries little load
+  and the bow's reaction slides it.
+- The synergy acts only while the Eq. 1 force opposes the initial CoM velocity
+  (f · ṗ_0 < 0). Once the CoM swings back in the recovery phase the force points forward,
+  and the same synergy would extend the hips and throw the trunk back over the heels:
+  the paper's hip strategy is for forward CoM motion only.
 """
 
 from __future__ import annotations
@@ -40,8 +50,12 @@ HIP_REGAIN_S = 2.0
 HIP_FORWARD_CONE_DEG = 45.0
 """The hip strategy is used when the CoM velocity at reaction start points within this
 angle of straight ahead (+x); other pushes fall back to the ankle strategy (III-B)."""
-TRUNK_PITCH_RANGE_RAD = 1.2
-"""Forward pelvis pitch from quiescence at which the yielding synergy has faded to zero."""
+WAIST_SYNERGY = 1.0
+"""Waist flexion torque while yielding, as a multiple of the hips' summed synergy torque."""
+WAIST_YIELD_KP_FRACTION = 0.0
+"""Waist flexion kp during the yielding phase; it regains with the hip kp."""
+WAIST_CONE_DEG = 22.5
+"""The waist's synergy falls linearly from straight ahead to zero at this CoM heading."""
 ANKLE_YIELD_KP_FRACTION = 0.0
 ANKLE_YIELD_KD_FRACTION = 0.3
 """Stance ankle gains while the hip acts; they regain with the hip kp."""
@@ -55,7 +69,7 @@ def pelvis_pitch(state: SimState) -> tuple[float, float]:
 
 
 class HipStrategy(AnkleStrategy):
-    """Ankle strategy plus the III-B hip/ankle synergy and the yielding hip."""
+    """Ankle strategy plus the III-B hip/ankle synergy, the yielding hip and waist."""
 
     name = "hip"
 
@@ -64,8 +78,10 @@ class HipStrategy(AnkleStrategy):
         self.synergy = synergy
         self.v0 = np.zeros(2)
         self.recovery_start_s = 0.0
+        self.waist_share = 0.0
         self._hip_flex = np.zeros(0, dtype=int)
         self._ankle_flex = np.zeros(0, dtype=int)
+        self._waist_flex = 0
         self._pitch_ref: float | None = None
 
     def reset(self, state: SimState) -> None:
@@ -73,13 +89,15 @@ class HipStrategy(AnkleStrategy):
         self._hip_flex, self._ankle_flex = (
             np.array([state.ix.joint_index(N.side_name(s, dof)) for s in N.SIDES])
             for dof in ("hip_flex", "ankle_flex"))
+        self._waist_flex = state.ix.joint_index("waist_flex")
         self._pitch_ref = None
 
     def activate(self, state: SimState) -> None:
         super().activate(state)
         self.v0 = state.com_vel[:2].copy()
-        heading = np.degrees(np.arctan2(self.v0[1], self.v0[0]))
-        forward = self.v0[0] > 0 and abs(heading) <= HIP_FORWARD_CONE_DEG
+        heading_deg = abs(float(np.degrees(np.arctan2(self.v0[1], self.v0[0]))))
+        forward = self.v0[0] > 0 and heading_deg <= HIP_FORWARD_CONE_DEG
+        self.waist_share = WAIST_SYNERGY * max(0.0, 1.0 - heading_deg / WAIST_CONE_DEG)
         self._phase = "yield" if forward else "ankle"
         self._events.append(("hip_mode", {"mode": self._phase, "com_vel_mps": self.v0.tolist()}))
 
@@ -94,18 +112,20 @@ class HipStrategy(AnkleStrategy):
         return ramp(state.time_s, self.recovery_start_s, HIP_REGAIN_S)
 
     def kp_scale(self, state: SimState) -> np.ndarray | None:
-        """Hip kp (applied to the world pitch servo) and ankle kp while yielding."""
+        """Hip kp (applied to the world pitch servo), waist and ankle kp while yielding."""
         if self._phase not in ("yield", "recovery"):
             return None
         regain = self._regain(state)
         scale = np.ones(len(state.ix.kp))
-        scale[self._hip_flex] = HIP_YIELD_KP_FRACTION + (1.0 - HIP_YIELD_KP_FRACTION) * regain
-        scale[self._ankle_flex] = ANKLE_YIELD_KP_FRACTION + (1.0 - ANKLE_YIELD_KP_FRACTION) * regain
+        for joints, fraction in ((self._hip_flex, HIP_YIELD_KP_FRACTION),
+                                 (self._waist_flex, WAIST_YIELD_KP_FRACTION),
+                                 (self._ankle_flex, ANKLE_YIELD_KP_FRACTION)):
+            scale[joints] = fraction + (1.0 - fraction) * regain
         return scale
 
     def torques(self, state: SimState) -> np.ndarray:
-        """Stance PD with yielding hip and compliant ankles, the Eq. 1 force through the
-        legs, the world pitch servo and the synergy on the hips."""
+        """Stance PD with yielding hip, waist and compliant ankles, the Eq. 1 force through
+        the legs, the world pitch servo and the synergy on the hips and the waist."""
         if self._pitch_ref is None:
             self._pitch_ref = pelvis_pitch(state)[0]
         scale = self.kp_scale(state)
@@ -124,20 +144,18 @@ class HipStrategy(AnkleStrategy):
                  - ix.kd[hips].sum() * rate)
         tau[hips] = trunk * split.share
         tau += support_torques(state, split, force_for_cop(state, split.cop_xy))
-        return tau + self._synergy(state, force, split.share, pitch)
+        return tau + self._synergy(state, force, split.share)
 
-    def _synergy(self, state: SimState, force: np.ndarray, share: np.ndarray,
-                 pitch: float) -> np.ndarray:
-        """τ_v-hip = s τ_v-ankle per stance leg on hip flexion (III-B).
+    def _synergy(self, state: SimState, force: np.ndarray, share: np.ndarray) -> np.ndarray:
+        """τ_v-hip = s τ_v-ankle per stance leg on hip flexion (III-B), and their sum times
+        ``waist_share`` on the waist while yielding; zero unless f · ṗ_0 < 0.
 
         The ankle's Eq. 2 virtual torque is τ_v = (c - p_ankle) × f; s times it flexes the
-        hip, pitching the trunk into a forward push. While yielding it fades linearly to
-        zero over TRUNK_PITCH_RANGE_RAD of forward pitch.
+        hip, pitching the trunk into a forward push.
         """
         tau = np.zeros(len(state.ix.kp))
-        fade = 1.0
-        if self._phase == "yield":
-            fade = float(np.clip(1.0 - (pitch - self._pitch_ref) / TRUNK_PITCH_RANGE_RAD, 0, 1))
+        if float(force[:2] @ self.v0) >= 0.0:
+            return tau
         d, ix = state.data, state.ix
         r = state.com - d.xanchor[ix.joint_slice][self._ankle_flex]
         axes = d.xaxis[ix.joint_slice][self._hip_flex]
@@ -146,5 +164,7 @@ class HipStrategy(AnkleStrategy):
         tau_v = np.column_stack([-r[:, 2] * fy, r[:, 2] * fx, r[:, 0] * fy - r[:, 1] * fx])
         tau_v *= share[:, None]
         along = axes[:, 0] * tau_v[:, 0] + axes[:, 1] * tau_v[:, 1] + axes[:, 2] * tau_v[:, 2]
-        tau[self._hip_flex] = self.synergy * fade * along
+        tau[self._hip_flex] = self.synergy * along
+        if self._phase == "yield":
+            tau[self._waist_flex] = self.waist_share * tau[self._hip_flex].sum()
         return tau
