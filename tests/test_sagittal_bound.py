@@ -6,13 +6,13 @@ import os
 import subprocess
 import sys
 
-import casadi as ca
 import numpy as np
 import pytest
 
 from pushlab.search import sagittal_bound
 from pushlab.search.limits import stance_support
 from pushlab.search.sagittal_bound import (
+    com_velocity,
     dynamics,
     holding_torques_nm,
     in_place_bound,
@@ -47,18 +47,27 @@ def test_the_chain_carries_the_whole_body_and_its_com(body) -> None:
 def test_holding_torques_put_the_cop_under_the_com(body, model) -> None:
     """Static equilibrium: with the torques that cancel every acceleration the floor carries
     the weight, with no horizontal force, at the CoM's projection."""
-    theta = ca.DM([0.05, -0.02, 0.1, 0.2])
-    zero = ca.DM.zeros(4)
-    tau = ca.SX.sym("tau", 4)
-    accel = model(theta, zero, tau, 0.0)[0]
-    a_of_tau = ca.Function("a", [tau], [accel])
-    jac = np.array(ca.Function("j", [tau], [ca.jacobian(accel, tau)])(zero))
-    hold = -np.linalg.solve(jac, np.array(a_of_tau(zero)).ravel())
+    theta = np.array([0.05, -0.02, 0.1, 0.2])
+    zero = np.zeros(4)
+    hold = holding_torques_nm(model, theta)
     accel, fx, fz, moment, com_x, _, _ = (np.array(v).ravel() for v in model(theta, zero, hold, 0.0))
     assert np.abs(accel).max() < 1e-9
     assert float(fx[0]) == pytest.approx(0.0, abs=1e-9)
     assert float(fz[0]) == pytest.approx(body.total_mass_kg * body.gravity_mps2, rel=1e-12)
     assert -float(moment[0]) / float(fz[0]) == pytest.approx(float(com_x[0]), abs=1e-12)
+
+
+def _rk4(rate, x: np.ndarray, dt: float, steps: int) -> list[np.ndarray]:
+    """Classic Runge-Kutta from ``x``: the states after each of ``steps`` steps of ``dt``."""
+    out = []
+    for _ in range(steps):
+        k1 = rate(x)
+        k2 = rate(x + 0.5 * dt * k1)
+        k3 = rate(x + 0.5 * dt * k2)
+        k4 = rate(x + dt * k3)
+        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out.append(x)
+    return out
 
 
 def test_free_motion_conserves_energy(model) -> None:
@@ -69,16 +78,9 @@ def test_free_motion_conserves_energy(model) -> None:
     def rate(x: np.ndarray) -> np.ndarray:
         return np.concatenate([x[4:], np.array(model(x[:4], x[4:], zero, 0.0)[0]).ravel()])
 
-    energy = [float(model(state[:4], state[4:], zero, 0.0)[6])]
-    dt = 1e-3
-    for _ in range(300):
-        k1 = rate(state)
-        k2 = rate(state + 0.5 * dt * k1)
-        k3 = rate(state + 0.5 * dt * k2)
-        k4 = rate(state + dt * k3)
-        state = state + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        energy.append(float(model(state[:4], state[4:], zero, 0.0)[6]))
-    assert np.abs(state[4:]).max() > 0.5   # it did fall
+    states = [state, *_rk4(rate, state, 1e-3, 300)]
+    energy = [float(model(x[:4], x[4:], zero, 0.0)[6]) for x in states]
+    assert np.abs(states[-1][4:]).max() > 0.5   # it did fall
     assert np.ptp(energy) < 1e-6 * abs(energy[0])
 
 
@@ -93,16 +95,8 @@ def _stance_push_end(body, model, impulse_kgms: float, duration_s: float = 0.2) 
         tau = np.array(stance(x[:4], x[4:])).ravel()
         return np.concatenate([x[4:], np.array(model(x[:4], x[4:], tau, force)[0]).ravel()])
 
-    x = np.zeros(8)
-    for _ in range(round(duration_s / dt)):
-        k1 = rate(x)
-        k2 = rate(x + 0.5 * dt * k1)
-        k3 = rate(x + 0.5 * dt * k2)
-        k4 = rate(x + dt * k3)
-        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    th = ca.SX.sym("th", 4)
-    com_x = ca.Function("c", [th], [model(th, ca.DM.zeros(4), ca.DM.zeros(4), 0.0)[4]])
-    com_vel = float(ca.Function("v", [th], [ca.jtimes(com_x(th), th, ca.DM(x[4:]))])(x[:4]))
+    x = _rk4(rate, np.zeros(8), dt, round(duration_s / dt))[-1]
+    com_vel = float(com_velocity(model)(x[:4], x[4:]))
     out = model(x[:4], x[4:], np.array(stance(x[:4], x[4:])).ravel(), force)
     return com_vel, -float(out[3]) / float(out[2]) - body.joint_m[0][0]
 

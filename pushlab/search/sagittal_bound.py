@@ -150,6 +150,14 @@ def _point(base: ca.SX, pitch: ca.SX, offset: np.ndarray) -> ca.SX:
     return base + ca.vertcat(c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1])
 
 
+def _joint_points(body: SagittalBody, th: ca.SX) -> list[ca.SX]:
+    """The ankle, knee, hip and waist anchors [m] (x-z) for link pitches ``th``."""
+    joints = [ca.DM(body.joint_m[0])]
+    for i in range(1, 4):
+        joints.append(_point(joints[i - 1], th[i - 1], body.joint_m[i] - body.joint_m[i - 1]))
+    return joints
+
+
 def dynamics(body: SagittalBody) -> ca.Function:
     """(θ, θ̇, τ, F) -> (θ̈, ground force x, z [N], ground moment about the origin [N m],
     CoM x, pelvis z [m], mechanical energy [J]).
@@ -161,9 +169,7 @@ def dynamics(body: SagittalBody) -> ca.Function:
     """
     th, om, al = ca.SX.sym("th", 4), ca.SX.sym("om", 4), ca.SX.sym("al", 4)
     tau, force = ca.SX.sym("tau", 4), ca.SX.sym("F")
-    joints = [ca.DM(body.joint_m[0])]
-    for i in range(1, 4):
-        joints.append(_point(joints[i - 1], th[i - 1], body.joint_m[i] - body.joint_m[i - 1]))
+    joints = _joint_points(body, th)
     coms = [_point(joints[i], th[i], body.com_m[i] - body.joint_m[i]) for i in range(4)]
     chest = _point(joints[3], th[3], body.chest_m - body.joint_m[3])
     g = body.gravity_mps2
@@ -190,10 +196,12 @@ def dynamics(body: SagittalBody) -> ca.Function:
                                                              kinetic + potential])
 
 
-def holding_torques_nm(model: ca.Function) -> np.ndarray:
-    """The joint torques that hold the settled pose still (every acceleration zero)."""
+def holding_torques_nm(model: ca.Function, pitch_rad: np.ndarray | None = None) -> np.ndarray:
+    """The joint torques that hold a pose still (every acceleration zero): the settled one,
+    or the link pitches ``pitch_rad`` from it."""
     tau = ca.SX.sym("tau", 4)
-    accel = model(ca.DM.zeros(4), ca.DM.zeros(4), tau, 0.0)[0]
+    pose = ca.DM.zeros(4) if pitch_rad is None else ca.DM(pitch_rad)
+    accel = model(pose, ca.DM.zeros(4), tau, 0.0)[0]
     jac = np.array(ca.Function("j", [tau], [ca.jacobian(accel, tau)])(np.zeros(4)))
     bias = np.array(ca.Function("a", [tau], [accel])(np.zeros(4))).ravel()
     return -np.linalg.solve(jac, bias)
@@ -211,9 +219,7 @@ def stance_torques(body: SagittalBody, model: ca.Function) -> ca.Function:
     th, om = ca.SX.sym("th", 4), ca.SX.sym("om", 4)
     weight = body.total_mass_kg * body.gravity_mps2
     com_x = model(th, om, ca.DM.zeros(4), 0.0)[4]
-    joints = [ca.DM(body.joint_m[0])]
-    for i in range(1, 4):
-        joints.append(_point(joints[i - 1], th[i - 1], body.joint_m[i] - body.joint_m[i - 1]))
+    joints = _joint_points(body, th)
     support = ca.vertcat(*[-weight * (com_x - joints[i][0]) for i in range(3)], 0.0)
     support = support - ca.substitute(support, th, ca.DM.zeros(4))
     bend = ca.vertcat(th[0], th[1:] - th[:3])
@@ -221,6 +227,13 @@ def stance_torques(body: SagittalBody, model: ca.Function) -> ca.Function:
     hold = holding_torques_nm(model)
     tau = hold + support - body.kp_nm_per_rad * bend - body.kd_nms_per_rad * rate
     return ca.Function("stance", [th, om], [tau])
+
+
+def com_velocity(model: ca.Function) -> ca.Function:
+    """(θ, θ̇) -> the CoM's horizontal velocity [m/s], d(CoM x)/dθ · θ̇."""
+    th, om = ca.SX.sym("th", 4), ca.SX.sym("om", 4)
+    com_x = model(th, om, ca.DM.zeros(4), 0.0)[4]
+    return ca.Function("com_velocity", [th, om], [ca.jtimes(com_x, th, om)])
 
 
 def with_hip_limit(body: SagittalBody, hip_flex_max_deg: float) -> SagittalBody:
@@ -328,9 +341,6 @@ def in_place_bound(direction_deg: float = 0.0, joints: str = "ankle+hip", *, var
     out = [np.array(f(pitch[:, k], rate[:, k], torque[:, k], force[k])[1:5]).ravel()
            for k in range(nodes + 1)]
     _, fz, moment, com_traj = np.array(out).T
-    sym_th, sym_om = ca.SX.sym("th", 4), ca.SX.sym("om", 4)
-    com_rate = ca.Function("v", [sym_th, sym_om], [ca.jtimes(f(sym_th, sym_om, ca.DM.zeros(4), 0.0)[4],
-                                                              sym_th, sym_om)])
     return {
         "direction_deg": direction_deg,
         "joints": joints,
@@ -342,7 +352,7 @@ def in_place_bound(direction_deg: float = 0.0, joints: str = "ankle+hip", *, var
         "hip_flex_max_deg": round(math.degrees(body.flex_range_rad[2, 1]), 6),
         "max_impulse_kgms": impulse,
         "max_impulse_per_mass_mps": impulse / body.total_mass_kg,
-        "com_vel_at_push_end_mps": float(com_rate(pitch[:, pushed], rate[:, pushed])),
+        "com_vel_at_push_end_mps": float(com_velocity(f)(pitch[:, pushed], rate[:, pushed])),
         "peak_flexion_deg": dict(zip(JOINTS, np.degrees(flex.max(axis=1)).round(1).tolist(), strict=True)),
         "least_flexion_deg": dict(zip(JOINTS, np.degrees(flex.min(axis=1)).round(1).tolist(), strict=True)),
         "trajectory": {
