@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -13,6 +12,7 @@ from pushlab.control import hip as H
 from pushlab.log.mcap_log import read_mcap, write_mcap
 from pushlab.model.names import JOINT_NAMES
 from pushlab.sim.push import PushSpec
+from pushlab.sim.state import SimState
 from pushlab.sim.trial import TrialSpec, run_trial, stance_pose
 
 
@@ -77,24 +77,11 @@ def test_the_waist_joins_the_synergy_straight_ahead_and_fades_out_towards_the_di
     assert hip.phase == "yield" and hip.waist_share == pytest.approx(share, abs=1e-12)
 
 
-def _settled_state():
-    from pushlab.model.builder import load
-    from pushlab.sim.index import ModelIndex
-    from pushlab.sim.state import SimState
-    from pushlab.sim.trial import settled_state
-
-    model, _ = load("nominal")
-    data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state("nominal")[0], mujoco.mjtState.mjSTATE_INTEGRATION)
-    mujoco.mj_forward(model, data)
-    return SimState(model, data, ModelIndex.of(model))
-
-
-def test_the_synergy_acts_only_against_the_initial_com_velocity() -> None:
+def test_the_synergy_acts_only_against_the_initial_com_velocity(model, settled, ix) -> None:
     """III-B's synergy is for forward motion: with the Eq. 1 force along ṗ_0 (the CoM
     swinging back in recovery) it is zero; against ṗ_0 it flexes both hips, and while
     yielding the waist carries their sum times the waist share."""
-    state = _settled_state()
+    state = SimState(model, settled, ix)
     hip = H.HipStrategy(stance_pose("nominal"))
     hip.reset(state)
     hip.activate(state)

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 from scipy.spatial import ConvexHull
 
@@ -42,7 +41,7 @@ from pushlab.model.builder import load, segment_geometry
 from pushlab.model.params import variant_params
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.trial import settled_state
+from pushlab.sim.trial import settled_data
 
 STEP_TIME_S = 0.3
 """Swing duration of a recovery step [s] (the single-step trials touch down 0.2-0.3 s
@@ -65,11 +64,7 @@ def stance_support(variant: str = "nominal") -> tuple[np.ndarray, np.ndarray]:
 
     The polygon is the convex hull of both feet's sole corners (rear foot and toe boxes).
     """
-    model, _ = load(variant)
-    data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state(variant)[0],
-                       mujoco.mjtState.mjSTATE_INTEGRATION)
-    mujoco.mj_forward(model, data)
+    model, data = settled_data(variant)
     ix = ModelIndex.of(model)
     corners = Q.sole_corners_m(model, data, np.concatenate(ix.foot_geoms))
     return Q.com_position(data, ix), corners[ConvexHull(corners).vertices]

@@ -34,13 +34,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import casadi as ca
-import mujoco
 import numpy as np
 
 from pushlab.model import names as N
-from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.trial import settled_state
+from pushlab.sim.trial import settled_data
 
 LINKS = ("shank", "thigh", "pelvis", "trunk")
 """The chain from the ankles up; joint i connects link i to the one below it (ground for 0)."""
@@ -95,10 +93,7 @@ def _members(link: str) -> list[str]:
 
 def sagittal_body(variant: str = "nominal") -> SagittalBody:
     """The chain's mass properties and geometry from the settled 3-D stance."""
-    model, _ = load(variant)
-    data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state(variant)[0], mujoco.mjtState.mjSTATE_INTEGRATION)
-    mujoco.mj_forward(model, data)
+    model, data = settled_data(variant)
     ix = ModelIndex.of(model)
     xz = [0, 2]
     mass, inertia, com = [], [], []

@@ -126,6 +126,16 @@ def settled_state(variant: str) -> tuple[np.ndarray, float]:
     return vec, float(data.xpos[state.ix.pelvis_body, 2])
 
 
+def settled_data(variant: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The variant's model and a fresh MjData in its settled stance (:func:`settled_state`),
+    forward-computed."""
+    model, _ = load(variant)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, settled_state(variant)[0], _STATE_SPEC)
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
 def _perturb(spec: TrialSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex) -> None:
     if spec.init_noise_rad > 0:
         rng = np.random.default_rng(spec.seed)
