@@ -322,6 +322,8 @@ def sagittal_bound(
     dirs = _parse_directions(directions)
     sets = [j.strip() for j in joints.split(",") if j.strip()]
     _check_names(variant=variant)
+    if not sets:
+        raise BadInput(f"--joints: at least one joint set (known: {', '.join(JOINT_SETS)}), got {joints!r}")
     for name in sets:
         if name not in JOINT_SETS:
             raise BadInput(f"--joints: unknown joint set {name!r} (known: {', '.join(JOINT_SETS)})")

@@ -195,6 +195,7 @@ def test_bad_arguments_are_refused(kwargs: dict, match: str) -> None:
     (["--reaction", "late"], "late"),
     (["--hip-max-deg", "150"], "150"),
     (["--joints", "knee"], "knee"),
+    (["--joints", ","], "--joints"),
     (["--directions", "90"], "90"),
     (["--nodes", "40"], "40"),
 ])
