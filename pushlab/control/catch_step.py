@@ -24,6 +24,7 @@ than the first step alone (README "Stepping").
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
@@ -106,12 +107,12 @@ def predicted_capture_point_xy(state: SimState, cop_xy: np.ndarray, duration_s: 
     return cop_xy + reach
 
 
-def reaim(state: SimState, path: FootPath, front: int, heading_rad: float) -> FootPath:
-    """``path`` aimed again at the capture point predicted for its end, from now: the
-    front foot brakes the CoM harder than the LIPM's fixed CoP says (forward 60 kg m/s, a
-    capture point 0.15 m short of the first prediction)."""
+def reaim(state: SimState, path: FootPath, aim_for: Callable[[float], np.ndarray]) -> FootPath:
+    """``path`` aimed again, from now, at ``aim_for(time left)`` (:func:`catch_aim` for the
+    double step): the front foot brakes the CoM harder than the LIPM's fixed CoP says
+    (forward 60 kg m/s, a capture point 0.15 m short of the first prediction)."""
     left_s = max(0.0, path.start_s + path.duration_s - state.time_s)
-    return replace(path, aim_m=catch_aim(state, front, left_s, heading_rad))
+    return replace(path, aim_m=aim_for(left_s))
 
 
 def needs_catch(state: SimState, front: int, duration_s: float, heading_rad: float) -> bool:

@@ -18,11 +18,22 @@ corrects instead of searching: a departure from IV-A, without a control table.
   moves ahead of the stance leg, and the thigh passes in front of the stance thigh instead
   of running into it (with the CoP at the sole's point nearest the capture point, as in
   the catch, the thighs touch at 52 kg m/s and the body falls). The cost: loaded on its
-  heel, the stance foot pivots there, by 0.7-0.8 rad at 52 kg m/s.
+  heel, the stance foot pivots there, by 0.55 rad at 52 kg m/s (0.7-0.8 without the
+  raised arm).
+- During the swing the arm on the crossing leg's side (the pusher's side) is raised
+  sideways to the top of its range (ARM_ABDUCTION_RAD): an arm rotation in the sense of the
+  fall, whose reaction through the stance leg pushes the CoM back toward the pusher (the
+  paper's "arm rotation strategy", VII, one of the strategies it leaves for later).
 - After touchdown the single step's Phases 2 and 3 follow, with Phase 3's CoM goal between
   the two rear soles' middles (as after the double step's second step): the feet stand
   crossed and diagonal, and the planner's pelvis over the ankles lies at the rear edge of
   their polygon.
+- The uncrossing catch: when in Phase 2 or 3 the capture point comes within
+  EDGE_MARGIN_M of the support polygon's edge (:func:`needs_uncrossing`), the trailing
+  foot, all but unloaded by the crossed stance, is swung at once by the double step's
+  catch (:mod:`pushlab.control.catch_step`) to the capture point predicted for its landing,
+  catch_step.OFFSET_M beyond it away from the crossing sole (:func:`uncrossing_aim`): it
+  passes behind the crossing foot and lands outward of it, and the feet straddle the CoM.
 
 It is judged by the recovery rule alone (``required_steps`` None, as the mixed controller):
 sideways from 44.5 kg m/s the push itself lifts the far foot and the swing's first motion
@@ -45,6 +56,16 @@ from pushlab.sim.state import SimState
 
 TOE_CLEARANCE_M = 0.06
 """The path's midpoint passes at least this far ahead of the stance foot's toe tip."""
+ARM_ABDUCTION_RAD = 2.9
+"""The crossing side's shoulder abduction target during the swing, near the top of its
+170° range (the joint's 90 N*m saturate on the way). Measured at -90°: without the
+uncrossing catch, targets of 0.8-2.9 rad all moved the band's end from 57 to 60 kg m/s;
+with it, 1.5 rad recovered up to 64 and 2.9 up to 65 (pushes 2 kg m/s apart)."""
+EDGE_MARGIN_M = 0.04
+"""The uncrossing catch is taken once the capture point is less than this far inside the
+support polygon's edge (or outside it). Measured at -90° with the arm at 1.5 rad: with
+0.02, 60 and 61 kg m/s fall (Phase 3 carries the CoM over the rear edge before the
+catch); with 0.06, 36 falls (a catch that was not needed)."""
 
 
 def stance_cop_xy(state: SimState, stance: int, heading_rad: float) -> np.ndarray:
@@ -63,10 +84,33 @@ def crossover_aim(state: SimState, stance: int, duration_s: float, heading_rad: 
     CoP at :func:`stance_cop_xy` (:func:`catch_step.predicted_capture_point_xy`), beyond
     meaning away from that CoP, at the stance ankle's height."""
     cop = stance_cop_xy(state, stance, heading_rad)
-    xi = catch.predicted_capture_point_xy(state, cop, duration_s)
-    away = (xi - cop) / max(float(np.linalg.norm(xi - cop)), 1e-9)
-    ahead, _ = trailing.heading_axes(stance, heading_rad)
-    return catch.ankle_for_sole_centre(state, xi + catch.OFFSET_M * away, ahead, stance)
+    return _beyond_capture_point(state, cop, cop, duration_s, stance, heading_rad)
+
+
+def uncrossing_aim(state: SimState, front: int, duration_s: float, heading_rad: float) -> np.ndarray:
+    """Where the uncrossing catch's ankle goes [m] (xyz): its rear sole's centre
+    catch_step.OFFSET_M beyond the capture point predicted for its landing (the CoP on the
+    crossing sole's point nearest the capture point, as in the double step's catch), beyond
+    meaning away from the crossing rear sole's middle."""
+    cop = catch.stance_cop_xy(state, front)
+    return _beyond_capture_point(state, cop, trailing.shift_goal_xy(state, front), duration_s,
+                                 front, heading_rad)
+
+
+def needs_uncrossing(state: SimState) -> bool:
+    """The capture point is less than EDGE_MARGIN_M inside the support polygon's edge."""
+    return catch.outside_support_m(state, catch.capture_point_xy(state)) > -EDGE_MARGIN_M
+
+
+def _beyond_capture_point(state: SimState, cop_xy: np.ndarray, origin_xy: np.ndarray,
+                          duration_s: float, foot: int, heading_rad: float) -> np.ndarray:
+    """The ankle [m] (xyz) whose rear sole centre lies catch_step.OFFSET_M beyond the
+    capture point predicted ``duration_s`` ahead with the CoP at ``cop_xy``, away from
+    ``origin_xy``, the foot along the heading, at foot ``foot``'s ankle height."""
+    xi = catch.predicted_capture_point_xy(state, cop_xy, duration_s)
+    away = (xi - origin_xy) / max(float(np.linalg.norm(xi - origin_xy)), 1e-9)
+    ahead, _ = trailing.heading_axes(foot, heading_rad)
+    return catch.ankle_for_sole_centre(state, xi + catch.OFFSET_M * away, ahead, foot)
 
 
 def via_xy(state: SimState, stance: int, start_m: np.ndarray, aim_m: np.ndarray,
@@ -82,7 +126,8 @@ def via_xy(state: SimState, stance: int, start_m: np.ndarray, aim_m: np.ndarray,
 
 
 class CrossoverStrategy(SteppingStrategy):
-    """One crossover step (module docstring), then the single step's Phases 2 and 3."""
+    """One crossover step (module docstring), then the single step's Phases 2 and 3, and
+    the uncrossing catch when the capture point nears the support polygon's edge."""
 
     name = "crossover"
     searched = False
@@ -92,9 +137,12 @@ class CrossoverStrategy(SteppingStrategy):
         self.name = "crossover"
         self.required_steps = None
         self.path_s = path_duration_s(self.graph)
+        self.catch_graph, self.catch_lift_s = self.graph, self.path_s
 
     def _start_swing(self, state: SimState) -> None:
         super()._start_swing(state)
+        if self.steps_done > 0:
+            return
         start = state.foot_position(N.SIDES.index(self.swing)).copy()
         self.foot_path = self._aimed(state, trailing.FootPath(start, start, state.time_s, self.path_s))
         self._events.append(("crossover_aim", {"position_m": self.foot_path.aim_m.tolist()}))
@@ -112,10 +160,28 @@ class CrossoverStrategy(SteppingStrategy):
             self.foot_path = self._aimed(state, self.foot_path)
         return super().torques(state)
 
+    def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
+        """The single step's, with the crossing side's arm raised (ARM_ABDUCTION_RAD) in
+        the crossover's swing."""
+        targets = super()._swing_targets(pose, state)
+        if self.steps_done == 0:
+            targets[state.ix.joint_index(N.side_name(self.swing, "shoulder_abd"))] = ARM_ABDUCTION_RAD
+        return targets
+
     def _stance_cop(self, state: SimState) -> np.ndarray:
-        """The swing's CoP at the stance heel (:func:`stance_cop_xy`); the crossover
-        swings once."""
+        """The crossover's CoP at the stance heel (:func:`stance_cop_xy`); the catch's
+        as the double step's."""
+        if self.steps_done > 0:
+            return super()._stance_cop(state)
         return stance_cop_xy(state, 1 - N.SIDES.index(self.swing), self.yaw)
+
+    def _late_catch(self, state: SimState) -> bool:
+        """Once, when the capture point nears the polygon's edge (:func:`needs_uncrossing`)."""
+        return self.steps == 1 and needs_uncrossing(state)
+
+    def _catch_aim(self, state: SimState, front: int, duration_s: float) -> np.ndarray:
+        """Beyond the capture point away from the crossing sole (:func:`uncrossing_aim`)."""
+        return uncrossing_aim(state, front, duration_s, self.yaw)
 
     def _path_driven_hips(self) -> bool:
         """The crossing hip followed the path: held where it landed."""

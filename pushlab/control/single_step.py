@@ -236,7 +236,7 @@ class SteppingStrategy(StanceController):
             self.swing_base[held] = state.q[held]
             if self.catching:
                 duration_s = self.catch_lift_s
-                aim = catch.catch_aim(state, 1 - side, duration_s, self.yaw)
+                aim = self._catch_aim(state, 1 - side, duration_s)
             else:
                 duration_s = self.trailing_lift_s
                 aim = trailing.trailing_aim(state, 1 - side, self.yaw)
@@ -264,6 +264,11 @@ class SteppingStrategy(StanceController):
             if self.runner.finished:
                 self._touchdown(state)
             return
+        if self._phase in ("damp", "upright") and self.steps_done == 1 and self._late_catch(state):
+            self.steps, self.catching = 2, True
+            self._events.append(("catch", {"capture_point_m": catch.capture_point_xy(state).tolist()}))
+            self._start_shift(state)
+            return
         if self._phase == "damp" and self.steps_done < self.steps and (speed < GAMMA_MPS or self.catching):
             self._start_shift(state)
             return
@@ -273,6 +278,15 @@ class SteppingStrategy(StanceController):
             self.swing = N.other_side(self.swing)
             self.yaw = pelvis_yaw(state)
             self._start_swing(state)
+
+    def _late_catch(self, state: SimState) -> bool:
+        """After a single step's touchdown, in Phase 2 or 3: take a catch now (the trailing
+        foot swung to the capture point). Never for the paper's single step."""
+        return False
+
+    def _catch_aim(self, state: SimState, front: int, duration_s: float) -> np.ndarray:
+        """Where the catch's trailing ankle goes [m] (xyz), ``duration_s`` before it lands."""
+        return catch.catch_aim(state, front, duration_s, self.yaw)
 
     def _ready_to_lift(self, state: SimState) -> bool:
         front = self._front()
@@ -370,7 +384,9 @@ class SteppingStrategy(StanceController):
             push = force_for_cop(state, split.cop_xy) if self.catching else np.zeros(2)
             tau = tau + support_torques(state, split, push)
             if self.catching and self.foot_path is not None:
-                self.foot_path = catch.reaim(state, self.foot_path, N.SIDES.index(stance), self.yaw)
+                front = N.SIDES.index(stance)
+                self.foot_path = catch.reaim(state, self.foot_path,
+                                             lambda left_s: self._catch_aim(state, front, left_s))
             if self.foot_path is not None:
                 hip = self._gain_joints[:3]
                 tau[hip] = (trailing.foot_path_torques(state, N.SIDES.index(self.swing), self.foot_path, hip)
