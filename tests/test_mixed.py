@@ -57,6 +57,24 @@ def test_a_push_beyond_every_hull_goes_to_the_double_step() -> None:
         assert dom.pick(np.array(force), "force", margin=0.95) == "double-step"
 
 
+@pytest.mark.parametrize(("heading_deg", "radius_n", "expected"), [(-55.0, 292.0, "double-step"),
+                                                                 (-80.0, 320.0, "crossover")])
+def test_a_strategy_is_a_candidate_only_where_it_reaches_further(heading_deg, radius_n, expected) -> None:
+    """The crossover's hull (the double step's with a farther sideways point) runs outside
+    the double step's between -45° and -90°. Both pushes lie between the two hulls' edges;
+    the one whose nearest sampled direction is -45°, where the crossover adds nothing,
+    does not go to the crossover, the one nearest -90° does."""
+    dom = _domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0})
+    dom.points["crossover"] = [p if p.direction_deg != -90.0 else
+                               DomainPoint(-90.0, 80.0, (0.0, -400.0), (0.0, -400.0 * 0.2 / 75))
+                               for p in dom.points["double-step"]]
+    a = math.radians(heading_deg)
+    force = radius_n * np.array([math.cos(a), math.sin(a)])
+    assert dom.pick(force, "force") == expected
+    assert dom.pick(force * 0.2 / 75, "velocity") == expected
+    assert dom.reaches_further("crossover", "double-step", force, "force") == (expected == "crossover")
+
+
 def test_a_push_outside_every_margin_goes_to_the_lowest_hull_that_holds_it() -> None:
     """Sideways on this model the single step recovers nothing beyond the hip's max, so
     both domains end at the same point; a push between 95 % and 100 % of it goes to hip."""

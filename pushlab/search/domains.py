@@ -86,14 +86,34 @@ class Domains:
         point (a CoM velocity at push end, or for the paper's pick a push force); else the
         lowest whose full hull holds it (a push at the edge of every domain goes to a
         strategy measured to recover it, not to one whose domain ends before it); when no
-        hull does, BEYOND_EVERY_HULL if it has a domain, else the most capable one."""
+        hull does, BEYOND_EVERY_HULL if it has a domain, else the most capable one. A
+        strategy after the first is a candidate only where it was measured to reach further
+        than the one before it (:meth:`reaches_further`)."""
         names = [n for n in ORDER if n in self.points]
         xy = np.asarray(point_xy, dtype=float)[:2]
+        candidates = [n for k, n in enumerate(names)
+                      if k == 0 or self.reaches_further(n, names[k - 1], xy, plane)]
         for scale in (margin, 1.0):
-            for name in names:
+            for name in candidates:
                 if Delaunay(scale * self.hull(name, plane)).find_simplex(xy) >= 0:
                     return name
         return BEYOND_EVERY_HULL if BEYOND_EVERY_HULL in names else names[-1]
+
+    def reaches_further(self, name: str, before: str, point_xy: np.ndarray, plane: str = "velocity") -> bool:
+        """Strategy ``name``'s max push exceeds ``before``'s in the sampled direction nearest
+        ``point_xy``'s heading in ``plane``. Between two sampled directions a hull is a
+        straight edge: the crossover, whose only gain over the double step is sideways,
+        would otherwise hold the diagonal pushes between -45° and -90°, where its edge runs
+        outside the double step's and the double step, not the crossover, recovers them
+        (README "Table I")."""
+        ours, theirs = mirrored(self.points[name]), mirrored(self.points[before])
+        heading = math.atan2(point_xy[1], point_xy[0])
+        def gap(p: DomainPoint) -> float:
+            x, y = p.force_n if plane == "force" else p.com_vel_mps
+            return abs(math.remainder(math.atan2(y, x) - heading, math.tau))
+        nearest = min(ours, key=gap)
+        below = next(p for p in theirs if math.isclose(p.direction_deg, nearest.direction_deg))
+        return nearest.max_impulse_kgms > below.max_impulse_kgms
 
 
 def push_end_velocity_mps(direction_deg: float, impulse_kgms: float, variant: str = "nominal",
