@@ -90,7 +90,8 @@ def test_a_push_the_crossed_feet_cannot_hold_is_caught_by_uncrossing() -> None:
     assert "catch" in [name for _, name, _ in episode.events]
     steps = [info for _, name, info in episode.events if name == "touchdown"]
     assert [(step["step"], step["side"]) for step in steps] == [(1, "left"), (2, "right")]
-    assert steps[1]["position_m"][1] < steps[0]["position_m"][1] - 0.05
+    catch, crossing = steps[1]["position_m"], steps[0]["position_m"]
+    assert catch[0] < crossing[0] and catch[1] < crossing[1] - 0.05
 
 
 def test_a_mirrored_push_crosses_the_mirrored_way(rightward) -> None:

@@ -45,13 +45,18 @@ def test_the_lowest_strategy_whose_domain_holds_the_push_is_picked(force, expect
     assert dom.pick(np.array(force) * 0.2 / 75, "velocity") == expected
 
 
-def test_a_push_beyond_every_hull_goes_to_the_double_step() -> None:
-    """Also sideways, where the crossover's hull (the double step's with a farther sideways
-    point) reaches further: the crossover recovers nothing beyond its own reach."""
-    dom = _domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0})
+def _with_crossover(dom: Domains) -> Domains:
+    """``dom`` with a crossover domain: the double step's, with a sideways point at 400 N."""
     dom.points["crossover"] = [p if p.direction_deg != -90.0 else
                                DomainPoint(-90.0, 80.0, (0.0, -400.0), (0.0, -400.0 * 0.2 / 75))
                                for p in dom.points["double-step"]]
+    return dom
+
+
+def test_a_push_beyond_every_hull_goes_to_the_double_step() -> None:
+    """Also sideways, where the crossover's hull (the double step's with a farther sideways
+    point) reaches further: the crossover recovers nothing beyond its own reach."""
+    dom = _with_crossover(_domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0}))
     assert dom.pick(np.array([0.0, -380.0]), "force", margin=0.95) == "crossover"
     for force in ((0.0, -500.0), (0.0, 450.0), (600.0, 0.0), (-600.0, 0.0)):
         assert dom.pick(np.array(force), "force", margin=0.95) == "double-step"
@@ -64,10 +69,7 @@ def test_a_strategy_is_a_candidate_only_where_it_reaches_further(heading_deg, ra
     the double step's between -45° and -90°. Both pushes lie between the two hulls' edges;
     the one whose nearest sampled direction is -45°, where the crossover adds nothing,
     does not go to the crossover, the one nearest -90° does."""
-    dom = _domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0})
-    dom.points["crossover"] = [p if p.direction_deg != -90.0 else
-                               DomainPoint(-90.0, 80.0, (0.0, -400.0), (0.0, -400.0 * 0.2 / 75))
-                               for p in dom.points["double-step"]]
+    dom = _with_crossover(_domains({"hip": 100.0, "single-step": 200.0, "double-step": 300.0}))
     a = math.radians(heading_deg)
     force = radius_n * np.array([math.cos(a), math.sin(a)])
     assert dom.pick(force, "force") == expected

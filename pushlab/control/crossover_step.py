@@ -137,7 +137,7 @@ class CrossoverStrategy(SteppingStrategy):
         self.name = "crossover"
         self.required_steps = None
         self.path_s = path_duration_s(self.graph)
-        self.catch_graph, self.catch_lift_s = self.graph, self.path_s
+        self.catch_graph, self.catch_lift_s = self.graph, self.path_s  # the uncrossing catch's too
 
     def _start_swing(self, state: SimState) -> None:
         super()._start_swing(state)
