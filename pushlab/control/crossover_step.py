@@ -176,8 +176,8 @@ class CrossoverStrategy(SteppingStrategy):
         return stance_cop_xy(state, 1 - N.SIDES.index(self.swing), self.yaw)
 
     def _late_catch(self, state: SimState) -> bool:
-        """Once, when the capture point nears the polygon's edge (:func:`needs_uncrossing`)."""
-        return self.steps == 1 and needs_uncrossing(state)
+        """When the capture point nears the polygon's edge (:func:`needs_uncrossing`)."""
+        return needs_uncrossing(state)
 
     def _catch_aim(self, state: SimState, front: int, duration_s: float) -> np.ndarray:
         """Beyond the capture point away from the crossing sole (:func:`uncrossing_aim`)."""

@@ -264,7 +264,8 @@ class SteppingStrategy(StanceController):
             if self.runner.finished:
                 self._touchdown(state)
             return
-        if self._phase in ("damp", "upright") and self.steps_done == 1 and self._late_catch(state):
+        if (self._phase in ("damp", "upright") and self.steps_done == self.steps == 1
+                and self._late_catch(state)):
             self.steps, self.catching = 2, True
             self._events.append(("catch", {"capture_point_m": catch.capture_point_xy(state).tolist()}))
             self._start_shift(state)
@@ -280,8 +281,9 @@ class SteppingStrategy(StanceController):
             self._start_swing(state)
 
     def _late_catch(self, state: SimState) -> bool:
-        """After a single step's touchdown, in Phase 2 or 3: take a catch now (the trailing
-        foot swung to the capture point). Never for the paper's single step."""
+        """After a single step's touchdown, in Phase 2 or 3, until it fires: take a catch
+        now (the trailing foot swung to the capture point), which makes the step a double
+        one. Never for the paper's single step."""
         return False
 
     def _catch_aim(self, state: SimState, front: int, duration_s: float) -> np.ndarray:
