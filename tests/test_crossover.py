@@ -17,9 +17,9 @@ from pushlab.sim.trial import TrialSpec, run_trial
 SIDEWAYS_KGMS = 52.0
 """Beyond the mixed controller's sideways max without the crossover (46.25 kg m/s) and
 the single step's (43.75)."""
-UNCROSSING_KGMS = 62.0
-"""Beyond the crossover's reach without the uncrossing catch (57 kg m/s, 60 with the
-raised arm)."""
+UNCROSSING_KGMS = 64.0
+"""Beyond the crossed stance's reach without the uncrossing catch (59 kg m/s; from 58 the
+catch is taken, and up to 62 it lands level with the crossing foot or inside it)."""
 GRAZE_S = 0.02
 """Longest foot-on-foot contact of the swing that counts as a graze (measured 5-10 ms at
 48-60 kg m/s), not a collision that stops the foot."""
@@ -83,7 +83,7 @@ def _leg_contacts(qpos: np.ndarray) -> dict[tuple[str, str], int]:
 def test_a_push_the_crossed_feet_cannot_hold_is_caught_by_uncrossing() -> None:
     """At UNCROSSING_KGMS the capture point nears the crossed stance's edge: the right
     (trailing) foot takes the catch, passes behind the crossing foot and lands outward of
-    it, and the body stops over the uncrossed feet."""
+    it, and the body stops between the uncrossed feet."""
     result = run_trial(TrialSpec("crossover", PushSpec(-90.0, UNCROSSING_KGMS / 0.2, 0.2)))
     record, episode = result.record, result.episode
     assert record["recovered"], record["failure_reason"]
@@ -92,6 +92,8 @@ def test_a_push_the_crossed_feet_cannot_hold_is_caught_by_uncrossing() -> None:
     assert [(step["step"], step["side"]) for step in steps] == [(1, "left"), (2, "right")]
     catch, crossing = steps[1]["position_m"], steps[0]["position_m"]
     assert catch[0] < crossing[0] and catch[1] < crossing[1] - 0.05
+    left, right = episode.foot_pos_m[-1, :, 1]
+    assert left > episode.com_m[-1, 1] > right
 
 
 def test_a_mirrored_push_crosses_the_mirrored_way(rightward) -> None:

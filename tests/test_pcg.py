@@ -11,6 +11,7 @@ from scipy.spatial import ConvexHull, Delaunay
 
 from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
 from pushlab.control.planner import upright_pose
+from pushlab.control.single_step import path_duration_s
 from pushlab.control.stepping import stepping_leg
 from pushlab.model import names as N
 from pushlab.model.builder import load, stance_joint_angles
@@ -61,6 +62,18 @@ def test_shipped_graphs_load() -> None:
     for path in CONFIGS.glob("*.yaml"):
         graph = PoseControlGraph.load(path)
         assert graph.start in graph.states
+
+
+def test_a_path_lasts_as_long_as_the_timed_states_from_the_start() -> None:
+    """The swing foot's path time is the timed states' total up to the first that waits on
+    an event (the crossover's knee unfolds in a timed "reach" before "place")."""
+    reach = {"name": "reach", "pose": {"swing_knee": 0.3}, "until": {"time_s": 0.07}, "next": "place"}
+    states = [{**GRAPH["states"][0], "next": "reach"}, reach, *GRAPH["states"][1:]]
+    assert path_duration_s(PoseControlGraph.from_dict({**GRAPH, "states": states})) == pytest.approx(0.27)
+    assert path_duration_s(PoseControlGraph.from_dict(GRAPH)) == pytest.approx(0.2)
+    waits = {**GRAPH, "states": [{**GRAPH["states"][1], "next": None}], "start": "place"}
+    with pytest.raises(ValueError, match="must end on time_s"):
+        path_duration_s(PoseControlGraph.from_dict(waits))
 
 
 def test_the_unloaded_leg_steps() -> None:

@@ -9,10 +9,12 @@ stance foot or short of the capture point (README "Stepping"). This strategy pre
 corrects instead of searching: a departure from IV-A, without a control table.
 
 - The swing ankle follows a world-space path (:class:`trailing_step.FootPath`, the double
-  step's catch path and PCG, ``configs/pcg/catch_step.yaml``) whose horizontal part bends
-  in front of the stance foot's toes (:func:`via_xy`) to where the capture point will be
-  when it lands (:func:`crossover_aim`), predicted again every step of the swing as the
-  catch does (:mod:`pushlab.control.catch_step`).
+  step's catch path) whose horizontal part bends in front of the stance foot's toes
+  (:func:`via_xy`) to where the capture point will be when it lands
+  (:func:`crossover_aim`), predicted again every step of the swing as the catch does
+  (:mod:`pushlab.control.catch_step`). Its PCG (CROSSOVER_PCG) is the catch's, but the
+  knee, bent for the clearance over the stance foot, unfolds before the path ends: a leg
+  still folded at the path's end falls short of a far aim and sets the foot down late.
 - During the swing the stance CoP is at the rear of the stance sole (:func:`stance_cop_xy`),
   so the CoM also gains forward speed: the capture point, and with it the crossing foot,
   moves ahead of the stance leg, and the thigh passes in front of the stance thigh instead
@@ -48,12 +50,15 @@ import numpy as np
 
 from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
-from pushlab.control.single_step import CATCH_PCG, SteppingStrategy, path_duration_s
+from pushlab.control.single_step import CATCH_PCG, SteppingStrategy, path_duration_s, path_graph
 from pushlab.control.support import clip_to_sole
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
 from pushlab.sim.state import SimState
 
+CROSSOVER_PCG = "crossover_step"
+"""The crossover's pose control graph: the catch's, with the knee unfolded before the
+path ends (``configs/pcg/crossover_step.yaml``)."""
 TOE_CLEARANCE_M = 0.06
 """The path's midpoint passes at least this far ahead of the stance foot's toe tip."""
 ARM_ABDUCTION_RAD = 2.9
@@ -133,11 +138,11 @@ class CrossoverStrategy(SteppingStrategy):
     searched = False
 
     def __init__(self, q_stance: np.ndarray, params: HumanoidParams | None = None) -> None:
-        super().__init__(q_stance, controls=(0.0, 0.0), pcg=CATCH_PCG, params=params)
+        super().__init__(q_stance, controls=(0.0, 0.0), pcg=CROSSOVER_PCG, params=params)
         self.name = "crossover"
         self.required_steps = None
         self.path_s = path_duration_s(self.graph)
-        self.catch_graph, self.catch_lift_s = self.graph, self.path_s  # the uncrossing catch's too
+        self.catch_graph, self.catch_lift_s = path_graph(CATCH_PCG)  # the uncrossing catch's
 
     def _start_swing(self, state: SimState) -> None:
         super()._start_swing(state)

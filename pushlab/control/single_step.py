@@ -165,8 +165,8 @@ class SteppingStrategy(StanceController):
         self.catch_graph: PoseControlGraph | None = None
         self.trailing_lift_s = self.catch_lift_s = 0.0
         if steps > 1:
-            self.trailing_graph, self.trailing_lift_s = _trailing_graph(TRAILING_PCG)
-            self.catch_graph, self.catch_lift_s = _trailing_graph(CATCH_PCG)
+            self.trailing_graph, self.trailing_lift_s = path_graph(TRAILING_PCG)
+            self.catch_graph, self.catch_lift_s = path_graph(CATCH_PCG)
         self.catching = False
         if (controls is None) == (table is None):
             raise ValueError("a stepping strategy needs exactly one of controls=(θs, θl) or table=PATH")
@@ -511,22 +511,26 @@ class SteppingStrategy(StanceController):
             self.targets[inv] = state.q[inv] + sign * roll
 
 
-def _trailing_graph(name: str) -> tuple[PoseControlGraph, float]:
-    """A double step's second-pass graph (``configs/pcg/<name>.yaml``) and its
-    :func:`path_duration_s`."""
+def path_graph(name: str) -> tuple[PoseControlGraph, float]:
+    """A graph whose swing hip follows a path (``configs/pcg/<name>.yaml``: the double
+    step's second passes, the crossover) and its :func:`path_duration_s`."""
     graph = PoseControlGraph.load(PCG_DIR / f"{name}.yaml")
     return graph, path_duration_s(graph)
 
 
 def path_duration_s(graph: PoseControlGraph) -> float:
-    """The start state's duration, which is the swing foot's path time in a graph whose
-    swing hip follows a :class:`trailing_step.FootPath`; a start state that does not end
-    on time is refused."""
-    lift = graph.states[graph.start].until
-    if "time_s" not in lift:
+    """The total duration of the states that end on time from the start on, which is the
+    swing foot's path time in a graph whose swing hip follows a
+    :class:`trailing_step.FootPath`; a start state that does not end on time is refused."""
+    total, name, seen = 0.0, graph.start, set()
+    while name is not None and name not in seen and "time_s" in graph.states[name].until:
+        seen.add(name)
+        total += float(graph.states[name].until["time_s"])
+        name = graph.states[name].next
+    if name == graph.start:
         raise ValueError(f"PCG {graph.name!r}: the start state must end on time_s (the "
-                         f"swing foot's path duration), got {lift}")
-    return float(lift["time_s"])
+                         f"swing foot's path duration), got {graph.states[name].until}")
+    return total
 
 
 def _hold_foot_flat(state: SimState, tau: np.ndarray, side: str, share: float = 1.0) -> np.ndarray:
