@@ -3,8 +3,8 @@
 # ankle's 0.35 s path, the knee and the level sole follow these poses), except that the
 # knee unfolds before the path ends ("reach", the path's last 0.05 s). With the knee still
 # bent 1.2 rad when the path ends, the foot is 0.14 m above the floor then and lands
-# 0.085 s later, while the capture point runs on outward (at 67 kg m/s the crossing foot
-# lands at 0.835 s, 0.03 s after the unfolded leg's). Unfolding 0.13 s before the end sets
+# 0.085 s later, while the capture point runs on outward (at 67 kg m/s it landed at
+# 0.835 s; unfolded, at 68 it lands at 0.805 s). Unfolding 0.13 s before the end sets
 # the foot down early and short; of 0.03 to 0.09 s, 0.05 s recovered the most of the
 # pushes measured (README "Stepping").
 name: crossover-step

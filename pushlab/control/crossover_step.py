@@ -14,7 +14,8 @@ corrects instead of searching: a departure from IV-A, without a control table.
   (:func:`crossover_aim`), predicted again every step of the swing as the catch does
   (:mod:`pushlab.control.catch_step`). Its PCG (CROSSOVER_PCG) is the catch's, but the
   knee, bent for the clearance over the stance foot, unfolds before the path ends: a leg
-  still folded at the path's end falls short of a far aim and sets the foot down late.
+  still folded when the path ends holds the foot above the floor, and it lands late, when
+  the capture point has run further out.
 - During the swing the stance CoP is at the rear of the stance sole (:func:`stance_cop_xy`),
   so the CoM also gains forward speed: the capture point, and with it the crossing foot,
   moves ahead of the stance leg, and the thigh passes in front of the stance thigh instead
