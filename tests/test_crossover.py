@@ -21,8 +21,8 @@ UNCROSSING_KGMS = 64.0
 """Beyond the crossed stance's reach without the uncrossing catch (59 kg m/s; from 58 the
 catch is taken, and up to 62 it lands level with the crossing foot or inside it)."""
 GRAZE_S = 0.02
-"""Longest foot-on-foot contact of the swing that counts as a graze (measured 5-10 ms at
-48-60 kg m/s), not a collision that stops the foot."""
+"""Longest foot-on-foot contact of the swing that counts as a graze (measured 5-12 ms at
+48-64 kg m/s), not a collision that stops the foot."""
 
 
 def _crossing(direction_deg: float):
