@@ -522,14 +522,15 @@ def path_duration_s(graph: PoseControlGraph) -> float:
     """The total duration of the states that end on time from the start on, which is the
     swing foot's path time in a graph whose swing hip follows a
     :class:`trailing_step.FootPath`; a start state that does not end on time is refused."""
+    lift = graph.states[graph.start].until
+    if "time_s" not in lift:
+        raise ValueError(f"PCG {graph.name!r}: the start state must end on time_s (the "
+                         f"swing foot's path duration), got {lift}")
     total, name, seen = 0.0, graph.start, set()
     while name is not None and name not in seen and "time_s" in graph.states[name].until:
         seen.add(name)
         total += float(graph.states[name].until["time_s"])
         name = graph.states[name].next
-    if name == graph.start:
-        raise ValueError(f"PCG {graph.name!r}: the start state must end on time_s (the "
-                         f"swing foot's path duration), got {graph.states[name].until}")
     return total
 
 
