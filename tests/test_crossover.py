@@ -18,11 +18,11 @@ SIDEWAYS_KGMS = 52.0
 """Beyond the mixed controller's sideways max without the crossover (46.25 kg m/s) and
 the single step's (43.75)."""
 UNCROSSING_KGMS = 64.0
-"""Beyond the crossed stance's reach without the uncrossing catch (59 kg m/s; from 58 the
-catch is taken, and up to 62 it lands level with the crossing foot or inside it)."""
+"""Beyond the crossed stance's reach without the uncrossing catch (58 kg m/s; from 58 the
+catch is taken, and up to 62 it lands within 0.07 m of the crossing foot or inside it)."""
 GRAZE_S = 0.02
-"""Longest foot-on-foot contact of the swing that counts as a graze (measured 5-12 ms at
-48-64 kg m/s), not a collision that stops the foot."""
+"""Longest foot-on-foot contact of the swing that counts as a graze (measured 10-12 ms at
+52-64 kg m/s, none at 44 and 48), not a collision that stops the foot."""
 
 
 def _crossing(direction_deg: float):

@@ -78,6 +78,8 @@ def test_force_push_is_direction_and_impulse() -> None:
      "fy_n: {start: 0, stop: 1, step: 1}\ncolour: red\n", "colour"),
     ("strategy: hip\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
      "fy_n: {start: 0, stop: 1, step: 1}\n", "strategy"),
+    ("strategy: crossover\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+     "fy_n: {start: 0, stop: 1, step: 1}\n", "strategy"),
     ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: -50}\n"
      "fy_n: {start: 0, stop: 1, step: 1}\n", "fx_n"),
     ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"

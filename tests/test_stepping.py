@@ -13,6 +13,7 @@ from pushlab.campaign.executor import InlineExecutor
 from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
 from pushlab.control.planner import upright_pose
+from pushlab.control.single_step import SteppingStrategy
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
@@ -186,10 +187,32 @@ def test_the_support_polygon_holds_the_standing_com_and_not_a_point_a_metre_ahea
     assert catch.outside_support_m(state, ahead) == pytest.approx(ahead[0] - toes_m, abs=0.01)
 
 
+def test_sole_corners_span_each_level_sole_box_and_a_non_box_is_refused(model, ix, settled) -> None:
+    """queries.sole_corners_m: the four corners of each box of a standing (level) foot are
+    its bottom face, a 2 sx by 2 sy rectangle in the floor plane; a plane is refused by name."""
+    geoms = np.concatenate(ix.foot_geoms)
+    corners = Q.sole_corners_m(model, settled, geoms).reshape(len(geoms), 4, 2)
+    for g, face in zip(geoms, corners, strict=True):
+        sx, sy, _ = model.geom_size[g]
+        sides = sorted(float(np.linalg.norm(face[i] - face[j])) for i in range(4) for j in range(i + 1, 4))
+        rectangle = sorted([2 * sx] * 2 + [2 * sy] * 2 + [2 * np.hypot(sx, sy)] * 2)
+        assert sides == pytest.approx(rectangle, abs=1e-3)
+        assert face.mean(axis=0) == pytest.approx(settled.geom_xpos[g][:2], abs=1e-3)
+    with pytest.raises(ValueError, match=model.geom(ix.floor_geom).name):
+        Q.sole_corners_m(model, settled, np.array([ix.floor_geom]))
+
+
 def _yaw_rad(quat_wxyz: np.ndarray) -> np.ndarray:
     """Heading of the bodies' x axes [rad] from (T, 4) wxyz quaternions."""
     x_axis = Q.rotate_by_quats(quat_wxyz, np.array([1.0, 0.0, 0.0]))
     return np.arctan2(x_axis[:, 1], x_axis[:, 0])
+
+
+@pytest.mark.parametrize("steps", [0, 3])
+def test_a_stepping_strategy_refuses_a_step_count_it_has_no_graph_for(steps: int) -> None:
+    """One step (IV-A) or two (IV-B); the step count also names the strategy and its table."""
+    with pytest.raises(ValueError, match=f"1 or 2 steps, got {steps}"):
+        SteppingStrategy(np.zeros(len(N.JOINT_NAMES)), controls=(0.0, 0.0), steps=steps)
 
 
 def test_the_searched_table_serves_its_own_push(searched, tmp_path: Path) -> None:

@@ -84,9 +84,20 @@ def catch_aim(state: SimState, front: int, duration_s: float, heading_rad: float
     The sole's centre, not the ankle: the heel is only 5 cm behind the ankle, so a
     backward catch with the ankle on the capture point left the CoP 3 cm to stop the CoM
     with (backward 49 kg m/s: it crept over the heel and fell)."""
-    xi = predicted_capture_point_xy(state, stance_cop_xy(state, front), duration_s)
-    ahead, outward = heading_axes(front, heading_rad)
-    return ankle_for_sole_centre(state, xi + OFFSET_M * outward, ahead, front)
+    return aim_past_capture_point(state, stance_cop_xy(state, front), duration_s, front, heading_rad)
+
+
+def aim_past_capture_point(state: SimState, cop_xy: np.ndarray, duration_s: float, foot: int,
+                           heading_rad: float, away_from_xy: np.ndarray | None = None) -> np.ndarray:
+    """The swing ankle [m] (xyz) whose rear sole centre lies OFFSET_M past the capture
+    point predicted ``duration_s`` ahead with the CoP at ``cop_xy``: outward of the heading
+    on foot ``foot``'s side, or away from ``away_from_xy`` when given; the foot along the
+    heading, at foot ``foot``'s ankle height."""
+    xi = predicted_capture_point_xy(state, cop_xy, duration_s)
+    ahead, outward = heading_axes(foot, heading_rad)
+    if away_from_xy is not None:
+        outward = (xi - away_from_xy) / max(float(np.linalg.norm(xi - away_from_xy)), 1e-9)
+    return ankle_for_sole_centre(state, xi + OFFSET_M * outward, ahead, foot)
 
 
 def ankle_for_sole_centre(state: SimState, sole_xy: np.ndarray, ahead_xy: np.ndarray,

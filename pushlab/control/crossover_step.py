@@ -26,7 +26,9 @@ corrects instead of searching: a departure from IV-A, without a control table.
 - During the swing the arm on the crossing leg's side (the pusher's side) is raised
   sideways to the top of its range (ARM_ABDUCTION_RAD): an arm rotation in the sense of the
   fall, whose reaction through the stance leg pushes the CoM back toward the pusher (the
-  paper's "arm rotation strategy", VII, one of the strategies it leaves for later).
+  paper's "arm rotation strategy", VII, one of the strategies it leaves for later). The
+  waist bends the trunk a little toward the stance side too (WAIST_LEAN_RAD), the
+  frontal-plane form of the hip strategy (III-B).
 - After touchdown the single step's Phases 2 and 3 follow, with Phase 3's CoM goal between
   the two rear soles' middles (as after the double step's second step): the feet stand
   crossed and diagonal, and the planner's pelvis over the ankles lies at the rear edge of
@@ -67,6 +69,16 @@ ARM_ABDUCTION_RAD = 2.9
 170° range (the joint's 90 N*m saturate on the way). Measured at -90°: without the
 uncrossing catch, targets of 0.8-2.9 rad all moved the band's end from 57 to 60 kg m/s;
 with it, 1.5 rad recovered up to 64 and 2.9 up to 65 (pushes 2 kg m/s apart)."""
+WAIST_LEAN_RAD = 0.1
+"""During the swing the waist's lateral flexion target bends the trunk this far toward the
+stance side, the sense of the fall: the frontal-plane form of the hip strategy (III-B),
+turning the trunk as the raised arm turns; the target is held through Phase 2 until
+Phase 3 blends the posture to the upright pose. Of 104 single-trial pushes beyond the
+double step's hull (-60° to -110° and +90°, 34-70 kg m/s, and -90° 66-70 0.25 apart)
+77 recovered without the lean, 80 with 0.075, 86 with 0.1 and 85 with 0.125; the gain is
+at the -90° edge (5, 8, 12 and 11 of those 17). At -90° 66-70 0.5 apart 0.15 and 0.2
+recovered 4 and 2 of 9 (0.1: 6, none: 2); over 56-70 0.3 lost 62, 66 and 67 and 0.5
+lost 67; bending away from the fall (-0.3) fell from 60 kg m/s on."""
 EDGE_MARGIN_M = 0.04
 """The uncrossing catch is taken once the capture point is less than this far inside the
 support polygon's edge (or outside it). Measured at -90° with the arm at 1.5 rad: with
@@ -90,7 +102,7 @@ def crossover_aim(state: SimState, stance: int, duration_s: float, heading_rad: 
     CoP at :func:`stance_cop_xy` (:func:`catch_step.predicted_capture_point_xy`), beyond
     meaning away from that CoP, at the stance ankle's height."""
     cop = stance_cop_xy(state, stance, heading_rad)
-    return _beyond_capture_point(state, cop, cop, duration_s, stance, heading_rad)
+    return catch.aim_past_capture_point(state, cop, duration_s, stance, heading_rad, away_from_xy=cop)
 
 
 def uncrossing_aim(state: SimState, front: int, duration_s: float, heading_rad: float) -> np.ndarray:
@@ -98,25 +110,13 @@ def uncrossing_aim(state: SimState, front: int, duration_s: float, heading_rad: 
     catch_step.OFFSET_M beyond the capture point predicted for its landing (the CoP on the
     crossing sole's point nearest the capture point, as in the double step's catch), beyond
     meaning away from the crossing rear sole's middle."""
-    cop = catch.stance_cop_xy(state, front)
-    return _beyond_capture_point(state, cop, trailing.shift_goal_xy(state, front), duration_s,
-                                 front, heading_rad)
+    return catch.aim_past_capture_point(state, catch.stance_cop_xy(state, front), duration_s, front,
+                                        heading_rad, away_from_xy=trailing.shift_goal_xy(state, front))
 
 
 def needs_uncrossing(state: SimState) -> bool:
     """The capture point is less than EDGE_MARGIN_M inside the support polygon's edge."""
     return catch.outside_support_m(state, catch.capture_point_xy(state)) > -EDGE_MARGIN_M
-
-
-def _beyond_capture_point(state: SimState, cop_xy: np.ndarray, origin_xy: np.ndarray,
-                          duration_s: float, foot: int, heading_rad: float) -> np.ndarray:
-    """The ankle [m] (xyz) whose rear sole centre lies catch_step.OFFSET_M beyond the
-    capture point predicted ``duration_s`` ahead with the CoP at ``cop_xy``, away from
-    ``origin_xy``, the foot along the heading, at foot ``foot``'s ankle height."""
-    xi = catch.predicted_capture_point_xy(state, cop_xy, duration_s)
-    away = (xi - origin_xy) / max(float(np.linalg.norm(xi - origin_xy)), 1e-9)
-    ahead, _ = trailing.heading_axes(foot, heading_rad)
-    return catch.ankle_for_sole_centre(state, xi + catch.OFFSET_M * away, ahead, foot)
 
 
 def via_xy(state: SimState, stance: int, start_m: np.ndarray, aim_m: np.ndarray,
@@ -167,11 +167,14 @@ class CrossoverStrategy(SteppingStrategy):
         return super().torques(state)
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
-        """The single step's, with the crossing side's arm raised (ARM_ABDUCTION_RAD) in
-        the crossover's swing."""
+        """The single step's, with the crossing side's arm raised (ARM_ABDUCTION_RAD) and
+        the trunk bent toward the stance side (WAIST_LEAN_RAD) in the crossover's swing."""
         targets = super()._swing_targets(pose, state)
         if self.steps_done == 0:
             targets[state.ix.joint_index(N.side_name(self.swing, "shoulder_abd"))] = ARM_ABDUCTION_RAD
+            # waist_lat turns the trunk toward +y: a left swing stands on the right foot
+            lean = -WAIST_LEAN_RAD if self.swing == "left" else WAIST_LEAN_RAD
+            targets[state.ix.joint_index("waist_lat")] = lean
         return targets
 
     def _stance_cop(self, state: SimState) -> np.ndarray:

@@ -15,7 +15,7 @@ from pushlab.control.hip import HipStrategy
 from pushlab.control.mixed import DEFAULT_DOMAINS, MixedStrategy
 from pushlab.control.passive import PassiveController
 from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE, WEIGHTS_FILE, PPOStrategy
-from pushlab.control.single_step import POLICY_DIR, double_step, single_step
+from pushlab.control.single_step import POLICY_DIR, TABLE_STRATEGIES, double_step, single_step
 
 StrategyFactory = Callable[..., Strategy]
 """Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""
@@ -57,7 +57,7 @@ def _table(name: str) -> Callable[[dict], list[Path]]:
 
 def _mixed(options: dict) -> list[Path]:
     return [Path(str(options.get("domains", DEFAULT_DOMAINS)))] + [
-        POLICY_DIR / f"{name}.json" for name in ("single-step", "double-step")]
+        POLICY_DIR / f"{name}.json" for name in TABLE_STRATEGIES]
 
 
 def _ppo(options: dict) -> list[Path]:
@@ -66,7 +66,7 @@ def _ppo(options: dict) -> list[Path]:
 
 
 ARTIFACTS: dict[str, Callable[[dict], list[Path]]] = {
-    "single-step": _table("single-step"), "double-step": _table("double-step"),
+    **{name: _table(name) for name in TABLE_STRATEGIES},
     "mixed": _mixed, "mixed-oracle": _mixed, "ppo": _ppo}
 """The files a strategy reads (control tables, domains, policy weights) given its options."""
 

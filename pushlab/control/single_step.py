@@ -143,6 +143,10 @@ CATCH_PCG = "catch_step"
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
 POLICY_DIR = Path(__file__).resolve().parents[2] / "policies"
 """Shipped control tables: ``policies/<strategy>.json`` (made by ``pushlab search-steps``)."""
+TABLE_STRATEGIES = ("single-step", "double-step")
+"""The stepping strategies whose first step's controls come from a control table, by
+number of steps (one, two): the ones ``pushlab search-steps`` and ``pushlab refine`` make
+tables for."""
 
 
 class SteppingStrategy(StanceController):
@@ -158,6 +162,8 @@ class SteppingStrategy(StanceController):
                  table: str | None = None, pcg: str = "single_step", steps: int = 1,
                  params: HumanoidParams | None = None,
                  arm_swing_gain: float = ARM_SWING_GAIN) -> None:
+        if steps not in (1, 2):
+            raise ValueError(f"a stepping strategy takes 1 or 2 steps, got {steps}")
         super().__init__(q_stance)
         self.arm_swing_gain = float(arm_swing_gain)
         self.graph = PoseControlGraph.load(PCG_DIR / f"{pcg}.yaml")
@@ -173,7 +179,7 @@ class SteppingStrategy(StanceController):
         self.fixed_controls = controls
         self.table = None if table is None else ControlTable.load(table)
         self.steps = steps
-        self.name = "single-step" if steps == 1 else "double-step"
+        self.name = TABLE_STRATEGIES[steps - 1]
         self.required_steps = steps
         self.params = params or HumanoidParams()
         self.swing: str | None = None
@@ -563,7 +569,7 @@ def default_table(strategy: str) -> Path:
 
 
 def _stepping(steps: int) -> Callable[..., SteppingStrategy]:
-    name = "single-step" if steps == 1 else "double-step"
+    name = TABLE_STRATEGIES[steps - 1]
 
     def make(q_stance: np.ndarray, controls: tuple[float, float] | None = None,
              table: str | None = None, **options: object) -> SteppingStrategy:

@@ -32,6 +32,7 @@ from scipy.spatial import Delaunay
 from pushlab.campaign.config import CampaignError, parse_axis
 from pushlab.campaign.executor import run_in_order
 from pushlab.campaign.plots import success_map
+from pushlab.control.single_step import TABLE_STRATEGIES
 from pushlab.search.controls import ControlSample, ControlTable
 from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
 from pushlab.search.maxpush import maxpush
@@ -42,8 +43,6 @@ from pushlab.sim.trial import TrialSpec
 _KEYS = {"strategy", "variant", "table", "domains", "duration_s", "fx_n", "fy_n",
          "window_rad", "window_cells", "search_refine_rounds", "rounds", "maxpush_directions_deg"}
 PAPER_DIRECTIONS_DEG = (0.0, -45.0, -90.0, -135.0, 180.0)
-REFINABLE = ("single-step", "double-step")
-"""The mixed controller's strategies that step from a control table."""
 
 
 @dataclass(frozen=True)
@@ -98,9 +97,9 @@ def load_refine_config(path: str | Path) -> RefineConfig:
     for key in ("strategy", "table", "domains", "fx_n", "fy_n"):
         if key not in raw:
             raise SearchConfigError(f"{key}: required")
-    if raw["strategy"] not in REFINABLE:
+    if raw["strategy"] not in TABLE_STRATEGIES:
         raise SearchConfigError(f"strategy: {raw['strategy']!r} is not a stepping strategy of the "
-                                f"mixed controller with a control table ({', '.join(REFINABLE)})")
+                                f"mixed controller with a control table ({', '.join(TABLE_STRATEGIES)})")
     rounds = int(raw.get("rounds", 2))
     if rounds < 1:
         raise SearchConfigError(f"rounds: must be >= 1, got {rounds}")

@@ -95,6 +95,10 @@ def center_of_pressure(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     return (pos * force[:, None]).sum(axis=0) / total
 
 
+_BOTTOM_CORNER_SIGNS = np.array([[x, y, -1.0] for x in (-1.0, 1.0) for y in (-1.0, 1.0)])
+"""A box's bottom-face corners in units of its half-sizes, in :func:`sole_corners_m`'s order."""
+
+
 def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     """Convex hull (counter-clockwise, (V,2)) of loaded ground contact points [m]."""
     pts = pos[force > CONTACT_FORCE_THRESHOLD_N, :2]
@@ -109,15 +113,15 @@ def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
 
 def sole_corners_m(model: mujoco.MjModel, data: mujoco.MjData, geom_ids: np.ndarray) -> np.ndarray:
     """World xy [m] of the bottom-face corners of box geoms, (4 * len(geom_ids), 2)."""
-    corners = []
-    for g in geom_ids:
-        if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
-            raise ValueError(f"foot geom {model.geom(g).name!r} is not a box")
-        sx, sy, sz = model.geom_size[g]
-        local = np.array([[x, y, -sz] for x in (-sx, sx) for y in (-sy, sy)])
-        world = data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
-        corners.append(world[:, :2])
-    return np.concatenate(corners)
+    geom_ids = np.asarray(geom_ids)
+    boxes = model.geom_type[geom_ids] == mujoco.mjtGeom.mjGEOM_BOX
+    if not boxes.all():
+        raise ValueError(f"foot geom {model.geom(int(geom_ids[~boxes][0])).name!r} is not a box")
+    size = model.geom_size[geom_ids]                                   # (G, 3) half-sizes
+    local = size[:, None, :] * _BOTTOM_CORNER_SIGNS                    # (G, 4, 3)
+    rot = data.geom_xmat[geom_ids].reshape(-1, 3, 3)
+    world = data.geom_xpos[geom_ids][:, None, :] + local @ rot.transpose(0, 2, 1)
+    return world[..., :2].reshape(-1, 2)
 
 
 def capture_point(com: np.ndarray, com_vel: np.ndarray, gravity_mps2: float) -> np.ndarray:
