@@ -19,7 +19,7 @@ SIDEWAYS_KGMS = 52.0
 the single step's (43.75)."""
 UNCROSSING_KGMS = 64.0
 """Beyond the crossed stance's reach without the uncrossing catch (58 kg m/s; from 58 the
-catch is taken, and up to 62 it lands within 0.07 m of the crossing foot or inside it)."""
+catch is taken, and up to 62 it lands within 0.08 m of the crossing foot or inside it)."""
 GRAZE_S = 0.02
 """Longest foot-on-foot contact of the swing that counts as a graze (measured 10-12 ms at
 52-64 kg m/s, none at 44 and 48), not a collision that stops the foot."""
@@ -83,7 +83,8 @@ def _leg_contacts(qpos: np.ndarray) -> dict[tuple[str, str], int]:
 def test_a_push_the_crossed_feet_cannot_hold_is_caught_by_uncrossing() -> None:
     """At UNCROSSING_KGMS the capture point nears the crossed stance's edge: the right
     (trailing) foot takes the catch, passes behind the crossing foot and lands outward of
-    it, and the body stops between the uncrossed feet."""
+    it, with the arms swinging against it (the catching side's shoulder opposite to its
+    hip, the other with it), and the body stops between the uncrossed feet."""
     result = run_trial(TrialSpec("crossover", PushSpec(-90.0, UNCROSSING_KGMS / 0.2, 0.2)))
     record, episode = result.record, result.episode
     assert record["recovered"], record["failure_reason"]
@@ -92,8 +93,29 @@ def test_a_push_the_crossed_feet_cannot_hold_is_caught_by_uncrossing() -> None:
     assert [(step["step"], step["side"]) for step in steps] == [(1, "left"), (2, "right")]
     catch, crossing = steps[1]["position_m"], steps[0]["position_m"]
     assert catch[0] < crossing[0] and catch[1] < crossing[1] - 0.05
+    began = next(t for t, name, _ in episode.events if name == "catch")
+    caught = [t for t, name, _ in episode.events if name == "touchdown"][1]
+    start, landed = np.searchsorted(episode.time_s, [began, caught])
+    model, _ = load("nominal")
+    moved = {joint: float(np.diff(episode.qpos[[start, landed], model.joint(joint).qposadr[0]])[0])
+             for joint in ("right_hip_flex", "right_shoulder_flex", "left_shoulder_flex")}
+    hip = moved["right_hip_flex"]
+    assert abs(hip) > 0.1
+    assert moved["right_shoulder_flex"] * hip < 0 < moved["left_shoulder_flex"] * hip
     left, right = episode.foot_pos_m[-1, :, 1]
     assert left > episode.com_m[-1, 1] > right
+
+
+@pytest.mark.parametrize(("impulse_kgms", "recovers"), [(67.5, True), (80.0, False)])
+def test_the_mixed_controller_holds_the_sideways_target_and_not_far_beyond_it(
+        impulse_kgms: float, recovers: bool) -> None:
+    """The issue's sideways target, 0.90 m/s x 75 kg = 67.5 kg m/s at -90°, is recovered by
+    the mixed controller through the crossover; 80 kg m/s, beyond every hull, is not."""
+    result = run_trial(TrialSpec("mixed", PushSpec(-90.0, impulse_kgms / 0.2, 0.2)))
+    assert result.record["total_mass_kg"] == pytest.approx(75.0, abs=0.5)
+    assert result.record["recovered"] is recovers, result.record["failure_reason"]
+    picks = [info["strategy"] for _, name, info in result.episode.events if name == "strategy_pick"]
+    assert picks == (["crossover"] if recovers else ["double-step"])
 
 
 def test_a_mirrored_push_crosses_the_mirrored_way(rightward) -> None:

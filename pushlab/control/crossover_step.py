@@ -39,6 +39,12 @@ corrects instead of searching: a departure from IV-A, without a control table.
   catch (:mod:`pushlab.control.catch_step`) to the capture point predicted for its landing,
   catch_step.OFFSET_M beyond it away from the crossing sole (:func:`uncrossing_aim`): it
   passes behind the crossing foot and lands outward of it, and the feet straddle the CoM.
+  Its arms swing against the catching leg as the first step's do (ARM_SWING_GAIN): the
+  leg swinging back and out turns the body on the crossing foot's everted edge, at 68 kg
+  m/s by 1.25 s the pelvis 56° and the thorax 102° without the arms, 30° and 59° with
+  them. Of the 104 pushes beyond the double step's hull that measure the trunk's lean
+  (WAIST_LEAN_RAD), 86 recovered without the arms, 91 with gain 1 and 89 with 2; of the 17
+  at -90° from 66 to 70 kg m/s (0.25 apart) 12, 16, 16, and 14 with gain 3.
 
 It is judged by the recovery rule alone (``required_steps`` None, as the mixed controller):
 sideways from 44.5 kg m/s the push itself lifts the far foot and the swing's first motion
@@ -53,7 +59,13 @@ import numpy as np
 
 from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
-from pushlab.control.single_step import CATCH_PCG, SteppingStrategy, path_duration_s, path_graph
+from pushlab.control.single_step import (
+    CATCH_PCG,
+    SteppingStrategy,
+    path_duration_s,
+    path_graph,
+    swing_arms,
+)
 from pushlab.control.support import clip_to_sole
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
@@ -74,11 +86,12 @@ WAIST_LEAN_RAD = 0.1
 stance side, the sense of the fall: the frontal-plane form of the hip strategy (III-B),
 turning the trunk as the raised arm turns; the target is held through Phase 2 until
 Phase 3 blends the posture to the upright pose. Of 104 single-trial pushes beyond the
-double step's hull (-60° to -110° and +90°, 34-70 kg m/s, and -90° 66-70 0.25 apart)
-77 recovered without the lean, 80 with 0.075, 86 with 0.1 and 85 with 0.125; the gain is
-at the -90° edge (5, 8, 12 and 11 of those 17). At -90° 66-70 0.5 apart 0.15 and 0.2
-recovered 4 and 2 of 9 (0.1: 6, none: 2); over 56-70 0.3 lost 62, 66 and 67 and 0.5
-lost 67; bending away from the fall (-0.3) fell from 60 kg m/s on."""
+double step's hull (-60° to -110° and +90°, 34-70 kg m/s, and -90° 66-70 0.25 apart;
+before the uncrossing catch's arms swung) 77 recovered without the lean, 80 with 0.075,
+86 with 0.1 and 85 with 0.125; the gain is at the -90° edge (5, 8, 12 and 11 of those
+17). At -90° 66-70 0.5 apart 0.15 and 0.2 recovered 4 and 2 of 9 (0.1: 6, none: 2);
+over 56-70 0.3 lost 62, 66 and 67 and 0.5 lost 67; bending away from the fall (-0.3)
+fell from 60 kg m/s on."""
 EDGE_MARGIN_M = 0.04
 """The uncrossing catch is taken once the capture point is less than this far inside the
 support polygon's edge (or outside it). Measured at -90° with the arm at 1.5 rad: with
@@ -144,10 +157,12 @@ class CrossoverStrategy(SteppingStrategy):
         self.required_steps = None
         self.path_s = path_duration_s(self.graph)
         self.catch_graph, self.catch_lift_s = path_graph(CATCH_PCG)  # the uncrossing catch's
+        self.catch_hip_start_rad = 0.0
 
     def _start_swing(self, state: SimState) -> None:
         super()._start_swing(state)
         if self.steps_done > 0:
+            self.catch_hip_start_rad = state.q[state.ix.joint_index(N.side_name(self.swing, "hip_flex"))]
             return
         start = state.foot_position(N.SIDES.index(self.swing)).copy()
         self.foot_path = self._aimed(state, trailing.FootPath(start, start, state.time_s, self.path_s))
@@ -168,9 +183,15 @@ class CrossoverStrategy(SteppingStrategy):
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
         """The single step's, with the crossing side's arm raised (ARM_ABDUCTION_RAD) and
-        the trunk bent toward the stance side (WAIST_LEAN_RAD) in the crossover's swing."""
+        the trunk bent toward the stance side (WAIST_LEAN_RAD) in the crossover's swing,
+        and in the uncrossing catch the arms swinging against the catching leg as in the
+        first step (single_step.ARM_SWING_GAIN), from the hip angle the catch began at."""
         targets = super()._swing_targets(pose, state)
-        if self.steps_done == 0:
+        if self.catching:
+            hip = state.ix.joint_index(N.side_name(self.swing, "hip_flex"))
+            swing_arms(targets, state, self.swing, state.q[hip] - self.catch_hip_start_rad,
+                       self.arm_swing_gain)
+        elif self.steps_done == 0:
             targets[state.ix.joint_index(N.side_name(self.swing, "shoulder_abd"))] = ARM_ABDUCTION_RAD
             # waist_lat turns the trunk toward +y: a left swing stands on the right foot
             lean = -WAIST_LEAN_RAD if self.swing == "left" else WAIST_LEAN_RAD

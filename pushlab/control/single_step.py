@@ -499,10 +499,8 @@ class SteppingStrategy(StanceController):
         targets[ankle_flex] = state.q[ankle_flex] - foot_pitch + foot_pose
         targets[ankle_inv] = state.q[ankle_inv] + sign * foot_roll
         if self.steps_done == 0:
-            swing_flex_rad = state.q[hip_flex] - self.q_desired[hip_flex]
-            for arm_side, direction in ((side, -1.0), (N.other_side(side), 1.0)):
-                shoulder = idx(N.side_name(arm_side, "shoulder_flex"))
-                targets[shoulder] += direction * self.arm_swing_gain * swing_flex_rad
+            swing_arms(targets, state, side, state.q[hip_flex] - self.q_desired[hip_flex],
+                       self.arm_swing_gain)
         return targets
 
     def _level_feet(self, state: SimState) -> None:
@@ -515,6 +513,16 @@ class SteppingStrategy(StanceController):
             pitch, roll = heading_tilt(state, state.ix.foot_body[k])
             self.targets[flex] = state.q[flex] - pitch
             self.targets[inv] = state.q[inv] + sign * roll
+
+
+def swing_arms(targets: np.ndarray, state: SimState, swing: str, swing_flex_rad: float,
+               gain: float) -> None:
+    """Move each shoulder's flexion target opposite to its own side's hip, by ``gain``
+    radians per radian ``swing_flex_rad`` the swing hip has flexed (ARM_SWING_GAIN): the
+    swing side's arm back, the other forward, as in human gait."""
+    for arm_side, direction in ((swing, -1.0), (N.other_side(swing), 1.0)):
+        shoulder = state.ix.joint_index(N.side_name(arm_side, "shoulder_flex"))
+        targets[shoulder] += direction * gain * swing_flex_rad
 
 
 def path_graph(name: str) -> tuple[PoseControlGraph, float]:
