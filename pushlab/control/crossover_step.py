@@ -42,9 +42,9 @@ corrects instead of searching: a departure from IV-A, without a control table.
   Its arms swing against the catching leg as the first step's do (ARM_SWING_GAIN): the
   leg swinging back and out turns the body on the crossing foot's everted edge, at 68 kg
   m/s by 1.25 s the pelvis 56° and the thorax 102° without the arms, 30° and 59° with
-  them. Of the 104 pushes beyond the double step's hull that measure the trunk's lean
-  (WAIST_LEAN_RAD), 86 recovered without the arms, 91 with gain 1 and 89 with 2; of the 17
-  at -90° from 66 to 70 kg m/s (0.25 apart) 12, 16, 16, and 14 with gain 3.
+  them. Of the 104 pushes beyond the double step's hull on which the trunk's lean was
+  measured (WAIST_LEAN_RAD), 86 recovered without the arms, 91 with gain 1 and 89 with 2;
+  of the 17 at -90° from 66 to 70 kg m/s (0.25 apart) 12, 16 and 16, and 14 with gain 3.
 
 It is judged by the recovery rule alone (``required_steps`` None, as the mixed controller):
 sideways from 44.5 kg m/s the push itself lifts the far foot and the swing's first motion

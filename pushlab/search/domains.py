@@ -27,7 +27,7 @@ addition: the crossover, measured above the double step, takes only the sideways
 beyond it and leaves the paper's three domains as they were."""
 BEYOND_EVERY_HULL = "double-step"
 """The pick for a push outside every hull: the paper's most capable strategy, not the
-crossover, which recovers little beyond its own sideways reach (at -90° 68-69 kg m/s
+crossover, which recovers little beyond its own sideways reach (at -90° 71 and 72 kg m/s
 fall) and little in other directions. On the verification grid (README) 18 of the 60
 pushes outside the hulls recover so, against 8 when the pick went to the strategy whose
 hull reaches furthest in the push's direction (the crossover between -45° and -135°)."""

@@ -95,10 +95,6 @@ def center_of_pressure(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     return (pos * force[:, None]).sum(axis=0) / total
 
 
-_BOTTOM_CORNER_SIGNS = np.array([[x, y, -1.0] for x in (-1.0, 1.0) for y in (-1.0, 1.0)])
-"""A box's bottom-face corners in units of its half-sizes, in :func:`sole_corners_m`'s order."""
-
-
 def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     """Convex hull (counter-clockwise, (V,2)) of loaded ground contact points [m]."""
     pts = pos[force > CONTACT_FORCE_THRESHOLD_N, :2]
@@ -109,6 +105,10 @@ def support_polygon(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     except QhullError:
         return pts[[np.argmin(pts[:, 0]), np.argmax(pts[:, 0])]]
     return pts[hull.vertices]
+
+
+_BOTTOM_CORNER_SIGNS = np.array([[x, y, -1.0] for x in (-1.0, 1.0) for y in (-1.0, 1.0)])
+"""A box's bottom-face corners in units of its half-sizes, in :func:`sole_corners_m`'s order."""
 
 
 def sole_corners_m(model: mujoco.MjModel, data: mujoco.MjData, geom_ids: np.ndarray) -> np.ndarray:
