@@ -16,9 +16,9 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)  ## idempotent: reinstalls only when pyproject.toml or constraints.txt change
 
-demo: $(STAMP)  ## a small campaign (configs/demo.yaml) into out/demo, and its table
+demo: $(STAMP)  ## the headline in a few minutes: mixed, ppo, hip beside the paper (out/demo)
 	rm -rf out/demo
-	$(VENV)/bin/pushlab campaign configs/demo.yaml --out out/demo
+	$(VENV)/bin/pushlab demo --out out/demo
 
 test: $(STAMP)  ## the fast suite (slow tests excluded)
 	$(PY) -m pytest -q

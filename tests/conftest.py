@@ -11,7 +11,7 @@ import pytest
 
 from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.trial import settled_state
+from pushlab.trials.run import settled_state
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 

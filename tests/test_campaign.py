@@ -18,12 +18,13 @@ import yaml
 from PIL import Image
 
 from pushlab.campaign.config import CampaignError, ForceGrid, parse_config
-from pushlab.campaign.logs import boundary_ids
 from pushlab.campaign.plan import make_plan
-from pushlab.campaign.plots import rows_digest
 from pushlab.campaign.run import run_campaign
 from pushlab.campaign.store import JOURNAL
-from pushlab.sim.trial import TrialResult, TrialSpec
+from pushlab.engine.logs import boundary_ids
+from pushlab.search.success_map import rows_digest
+from pushlab.trials.run import TrialResult
+from pushlab.trials.spec import TrialSpec
 
 SMALL = {
     "name": "small",
@@ -202,7 +203,7 @@ def test_report_plots_come_from_the_campaign_rows(reference: Path) -> None:
 
 def test_a_trial_that_raises_is_recorded_and_the_campaign_goes_on(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import pushlab.campaign.executor as ex
+    import pushlab.engine.executor as ex
 
     real = ex.run_trial
 

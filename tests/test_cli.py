@@ -1,4 +1,4 @@
-"""The CLI contract (DESIGN.md Interfaces): JSON on stdout, exit codes, one-line errors."""
+"""The CLI contract (docs/design.md Interfaces): JSON on stdout, exit codes, one-line errors."""
 
 from __future__ import annotations
 
@@ -120,3 +120,25 @@ def test_help_shows_the_units_in_brackets() -> None:
     text = " ".join(re.sub("[│╭╮╰╯─]", " ", out.stdout).split())
     for unit in ("[deg]", "[kg m/s]", "[s]", "[rad]", "[N]"):
         assert unit in text, unit
+
+
+def test_strategies_lists_each_with_a_description_and_its_paper_section() -> None:
+    from pushlab.trials.registry import DESCRIPTIONS, STRATEGIES
+
+    assert set(DESCRIPTIONS) == set(STRATEGIES)
+    out = _run("strategies")
+    assert out.returncode == 0, out.stderr
+    for name, (summary, section) in DESCRIPTIONS.items():
+        row = next(line for line in out.stdout.splitlines() if f" {name} " in line)
+        assert summary.split()[0] in row and section.split()[0] in row
+
+
+def test_tables_fit_100_columns_without_cutting_names() -> None:
+    """Piped output (rich's default there is 80 columns) keeps every joint name whole."""
+    from pushlab.model.names import JOINT_NAMES
+
+    out = _run("model")
+    assert out.returncode == 0, out.stderr
+    assert "…" not in out.stdout
+    assert max(len(line) for line in out.stdout.splitlines()) <= 100
+    assert all(name in out.stdout for name in JOINT_NAMES)

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pushlab.search.controls import ControlSample, ControlTable, robust_cell
+from pushlab.control.tables import ControlSample, ControlTable
+from pushlab.search.steps import robust_cell
 
 
 def test_robust_cell_is_deepest_in_the_largest_success_region() -> None:

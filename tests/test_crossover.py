@@ -12,7 +12,8 @@ import pytest
 from pushlab.model import names as N
 from pushlab.model.builder import load
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 SIDEWAYS_KGMS = 52.0
 """Beyond the mixed controller's sideways max without the crossover (46.25 kg m/s) and

@@ -21,7 +21,7 @@ from pushlab.search.limits import (
 )
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.queries import sole_corners_m
-from pushlab.sim.trial import settled_state
+from pushlab.trials.run import settled_state
 
 G = 9.81
 MASS_KG = 70.0

@@ -22,7 +22,8 @@ from pushlab.log.mcap_log import (
 from pushlab.model.builder import load
 from pushlab.sim.outcome import Outcome, classify
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialResult, TrialSpec, run_trial
+from pushlab.trials.run import TrialResult, run_trial
+from pushlab.trials.spec import TrialSpec
 
 MAX_BYTES = 10 * 1024 * 1024
 

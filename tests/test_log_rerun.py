@@ -10,7 +10,8 @@ from rerun.chunk import RrdReader
 
 from pushlab.log.rerun_log import SPATIAL_RATE_HZ, rrd_entity_paths, write_rrd
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialResult, TrialSpec, run_trial
+from pushlab.trials.run import TrialResult, run_trial
+from pushlab.trials.spec import TrialSpec
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushlab.search.domains import DomainPoint, Domains, mirrored
+from pushlab.control.domains import DomainPoint, Domains, mirrored
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 DIRS = (0.0, -45.0, -90.0, -135.0, 180.0)
 
@@ -97,6 +98,7 @@ def test_mixed_runs_the_picked_strategy_exactly(tmp_path: Path) -> None:
     assert np.array_equal(mixed.episode.qpos, hip.episode.qpos)
     picks = [e for e in mixed.episode.events if e[1] == "strategy_pick"]
     assert picks and picks[0][2]["strategy"] == "hip"
+    assert mixed.record["picked_strategy"] == "hip" and hip.record["picked_strategy"] is None
 
 
 def test_oracle_mode_picks_by_the_push_force(tmp_path: Path) -> None:
@@ -104,7 +106,7 @@ def test_oracle_mode_picks_by_the_push_force(tmp_path: Path) -> None:
     push = PushSpec(0.0, 150.0, 0.2)
     oracle = run_trial(TrialSpec("mixed-oracle", push, options={"domains": str(path), "margin": 1.0}))
     picks = [e[2]["strategy"] for e in oracle.episode.events if e[1] == "strategy_pick"]
-    assert picks == ["single-step"]
+    assert picks == ["single-step"] and oracle.record["picked_strategy"] == "single-step"
 
 
 def test_domains_round_trip_and_plot(tmp_path: Path) -> None:

@@ -11,8 +11,7 @@ from scipy.spatial import ConvexHull, Delaunay
 
 from pushlab.control.pcg import PcgRunner, PoseControlGraph, bind_pose
 from pushlab.control.planner import upright_pose
-from pushlab.control.single_step import path_duration_s
-from pushlab.control.stepping import stepping_leg
+from pushlab.control.stepping import path_duration_s, stepping_leg
 from pushlab.model import names as N
 from pushlab.model.builder import load, stance_joint_angles
 from pushlab.model.params import HumanoidParams

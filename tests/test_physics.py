@@ -26,7 +26,7 @@ from pushlab.model.params import HumanoidParams
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.state import LOAD_SENSOR_TAU_S, SimState
-from pushlab.sim.trial import settled_state
+from pushlab.trials.run import settled_state
 
 
 def _randomise(model: mujoco.MjModel, data: mujoco.MjData, seed: int) -> None:

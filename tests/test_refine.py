@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushlab.campaign.executor import make_executor
-from pushlab.search.controls import ControlSample, ControlTable
-from pushlab.search.domains import DomainPoint, Domains
+from pushlab.control.domains import DomainPoint, Domains
+from pushlab.control.tables import ControlSample, ControlTable
+from pushlab.engine.executor import make_executor
 from pushlab.search.refine import (
     domain_mask,
     failure_centroids,
@@ -55,7 +55,7 @@ def test_failure_centroids_are_the_mean_of_each_connected_failure_region() -> No
 
 
 def test_a_push_the_table_already_has_is_not_searched_again(tmp_path: Path) -> None:
-    from pushlab.campaign.executor import InlineExecutor
+    from pushlab.engine.executor import InlineExecutor
     from pushlab.search.refine import RefineConfig, RoundResult, _add_samples
 
     sample = ControlSample(0.0, 30.0, (0.42, 0.0), (0.3, 0.25), 0.2, 3)

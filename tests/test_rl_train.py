@@ -17,7 +17,8 @@ from pushlab.control.ppo import DEFAULT_POLICY_DIR, MLPPolicy
 from pushlab.rl.config import ConfigError, parse_config
 from pushlab.rl.env import PushRecoveryEnv
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 TINY = {"seed": 3, "total_timesteps": 128, "n_envs": 1, "vec_env": "dummy",
         "checkpoint_freq_timesteps": 10**6, "eval": {"freq_timesteps": 10**6},

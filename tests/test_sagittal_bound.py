@@ -21,7 +21,8 @@ from pushlab.search.sagittal_bound import (
     stance_torques,
 )
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 NODES = 60
 """A coarse mesh (50 ms) keeps a solve to a few seconds; README numbers use 150 (20 ms)."""

@@ -9,21 +9,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushlab.campaign.executor import InlineExecutor
 from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
 from pushlab.control.planner import upright_pose
-from pushlab.control.single_step import SteppingStrategy
+from pushlab.control.stepping import SteppingStrategy
+from pushlab.control.tables import ControlTable
+from pushlab.engine.executor import InlineExecutor
 from pushlab.log.mcap_log import trace_from_mcap, write_mcap
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
-from pushlab.search.controls import ControlTable
 from pushlab.search.steps import SearchConfigError, load_config, search_push
 from pushlab.sim import queries as Q
 from pushlab.sim.outcome import classify
 from pushlab.sim.push import PushSpec
 from pushlab.sim.state import SimState
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 FORWARD_KGMS = 35.0
 """Beyond every in-place strategy's forward max (hip: 31.6 kg m/s)."""
@@ -276,7 +277,7 @@ def test_search_steps_cli_rejects_a_bad_config_and_writes_nothing(tmp_path: Path
 def test_search_steps_extends_a_table_with_the_pushes_it_lacks(tmp_path: Path) -> None:
     """--extend keeps the table's samples, searches only the config's pushes it lacks and
     records the extension; a push the table has is not simulated again."""
-    from pushlab.search.controls import ControlSample
+    from pushlab.control.tables import ControlSample
     from pushlab.search.steps import search_steps
 
     kept = ControlSample(180.0, 20.0, (-0.28, 0.0), (-0.3, 0.2), 0.5, 9)
@@ -311,7 +312,7 @@ def test_search_steps_refuses_to_extend_another_strategys_table(tmp_path: Path, 
 
 
 def test_extending_a_table_that_has_every_push_searches_nothing(tmp_path: Path, run_cli) -> None:
-    from pushlab.search.controls import ControlSample
+    from pushlab.control.tables import ControlSample
 
     kept = ControlSample(0.0, 30.0, (0.42, 0.0), (0.3, 0.2), 0.5, 9)
     base = ControlTable("single-step", "nominal", [kept]).save(tmp_path / "base.json")
@@ -327,7 +328,7 @@ def test_extending_a_table_that_has_every_push_searches_nothing(tmp_path: Path, 
 def test_the_arms_swing_against_the_step_and_keep_the_stance_foot_from_spinning() -> None:
     """Forward 58 kg m/s, a long step: the swinging leg's angular momentum about the
     vertical goes into the stance foot, on its toes. With the arms swinging against the
-    legs (single_step.ARM_SWING_GAIN) the foot turns less than 0.6 of the way by
+    legs (stepping.ARM_SWING_GAIN) the foot turns less than 0.6 of the way by
     touchdown and the step recovers; with them held, it spins and lifts (a second step)."""
     push = PushSpec(0.0, 58.0 / 0.2, 0.2)
     runs = {gain: run_trial(TrialSpec("single-step", push, options={

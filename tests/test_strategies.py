@@ -13,7 +13,8 @@ from pushlab.log.mcap_log import read_mcap, write_mcap
 from pushlab.model.names import JOINT_NAMES
 from pushlab.sim.push import PushSpec
 from pushlab.sim.state import SimState
-from pushlab.sim.trial import TrialSpec, run_trial, stance_pose
+from pushlab.trials.run import run_trial, stance_pose
+from pushlab.trials.spec import TrialSpec
 
 
 def _push(direction_deg: float, impulse_kgms: float) -> PushSpec:

@@ -11,7 +11,8 @@ import pytest
 from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 
 def _push(direction_deg: float, impulse_kgms: float, **kw) -> PushSpec:
@@ -111,7 +112,7 @@ def test_trial_id_follows_the_contents_of_the_files_a_strategy_reads(tmp_path) -
     import shutil
 
     from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE
-    from pushlab.search.controls import ControlSample, ControlTable
+    from pushlab.control.tables import ControlSample, ControlTable
 
     path = tmp_path / "table.json"
 

@@ -32,36 +32,34 @@ the value, e.g. ``pushes[0].impulses_kgms[1]: must be >= 0, got -5``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from pushlab.control.registry import STRATEGIES
 from pushlab.model.params import VARIANTS
+from pushlab.trials.registry import STRATEGIES
+from pushlab.validate import (
+    Axis,
+    InputError,
+    choice,
+    fail,
+    mapping,
+    names,
+    nonempty_list,
+    number,
+    numbers,
+    parse_axis,
+)
 
 LOGGING_POLICIES = ("none", "failures", "boundary", "all")
 PUSH_KINDS = ("force", "kick")
 _GRID_MAX_POINTS = 100_000
 
 
-class CampaignError(ValueError):
+class CampaignError(InputError):
     """Bad campaign input (config, output directory, engine); the message is one line."""
-
-
-@dataclass(frozen=True)
-class Axis:
-    """An inclusive range ``start, start + step, ... <= stop``."""
-
-    start: float
-    stop: float
-    step: float
-
-    def values(self) -> list[float]:
-        n = math.floor((self.stop - self.start) / self.step + 1e-9) + 1
-        return [round(self.start + k * self.step, 9) for k in range(n)]
 
 
 @dataclass(frozen=True)
@@ -119,115 +117,65 @@ class CampaignConfig:
 _ENTRY_KEY = {ForceGrid: "force_grid", MaxPush: "maxpush"}
 
 
-def _fail(key: str, message: str) -> CampaignError:
-    return CampaignError(f"{key}: {message}")
-
-
-def _mapping(key: str, value: Any, allowed: list[str], required: list[str]) -> dict:
-    if not isinstance(value, dict):
-        raise _fail(key, f"must be a mapping, got {value!r}")
-    for k in value:
-        if k not in allowed:
-            where = f"unknown key {k!r}" if key == "config" else f"unknown key {key}.{k}"
-            raise CampaignError(f"{where} (known: {', '.join(allowed)})")
-    for k in required:
-        if k not in value:
-            raise _fail(key, f"missing key {k!r}")
-    return value
-
-
-def _number(key: str, value: Any, minimum: float | None = None, strictly: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise _fail(key, f"must be a finite number, got {value!r}")
-    if minimum is not None and (value < minimum or (strictly and value == minimum)):
-        raise _fail(key, f"must be {'>' if strictly else '>='} {minimum:g}, got {value!r}")
-    return float(value)
-
-
-def _list(key: str, value: Any) -> list:
-    if not isinstance(value, list) or not value:
-        raise _fail(key, f"must be a non-empty list, got {value!r}")
-    return value
-
-
-def _numbers(key: str, value: Any, minimum: float | None = None) -> list[float]:
-    return [_number(f"{key}[{i}]", v, minimum) for i, v in enumerate(_list(key, value))]
-
-
-def _names(key: str, value: Any, known: dict) -> list[str]:
-    names = _list(key, value)
-    for i, name in enumerate(names):
-        if name not in known:
-            raise _fail(f"{key}[{i}]", f"unknown name {name!r} (known: {', '.join(known)})")
-    return list(names)
-
-
-def _choice(key: str, value: Any, known: tuple[str, ...]) -> str:
-    if value not in known:
-        raise _fail(key, f"must be one of {', '.join(known)}, got {value!r}")
-    return value
-
-
-def parse_axis(key: str, value: Any) -> Axis:
-    """A ``{start, stop, step}`` mapping as an Axis; errors name ``key`` and the value."""
-    raw = _mapping(key, value, ["start", "stop", "step"], ["start", "stop", "step"])
-    axis = Axis(_number(f"{key}.start", raw["start"]), _number(f"{key}.stop", raw["stop"]),
-                _number(f"{key}.step", raw["step"], 0.0, strictly=True))
-    if axis.stop < axis.start:
-        raise _fail(f"{key}.stop", f"must be >= start ({axis.start:g}), got {raw['stop']!r}")
-    return axis
-
-
 def _entry(key: str, value: Any) -> PushEntry:
     if isinstance(value, dict) and "force_grid" in value:
-        _mapping(key, value, ["force_grid"], [])
-        raw = _mapping(f"{key}.force_grid", value["force_grid"], ["fx_n", "fy_n"], ["fx_n", "fy_n"])
+        mapping(key, value, ["force_grid"], [])
+        raw = mapping(f"{key}.force_grid", value["force_grid"], ["fx_n", "fy_n"], ["fx_n", "fy_n"])
         grid = ForceGrid(parse_axis(f"{key}.force_grid.fx_n", raw["fx_n"]),
                          parse_axis(f"{key}.force_grid.fy_n", raw["fy_n"]))
         n = len(grid.fx_n.values()) * len(grid.fy_n.values())
         if n > _GRID_MAX_POINTS:
-            raise _fail(f"{key}.force_grid", f"{n} points is more than {_GRID_MAX_POINTS}")
+            raise fail(f"{key}.force_grid", f"{n} points is more than {_GRID_MAX_POINTS}")
         return grid
     if isinstance(value, dict) and "maxpush" in value:
-        _mapping(key, value, ["maxpush"], [])
+        mapping(key, value, ["maxpush"], [])
         known = [f.name for f in fields(MaxPush)]
-        raw = _mapping(f"{key}.maxpush", value["maxpush"], known, ["directions_deg"])
+        raw = mapping(f"{key}.maxpush", value["maxpush"], known, ["directions_deg"])
         k = f"{key}.maxpush"
         search = MaxPush(
-            _numbers(f"{k}.directions_deg", raw["directions_deg"]),
-            **{name: _number(f"{k}.{name}", raw[name], 0.0, strictly=True)
+            numbers(f"{k}.directions_deg", raw["directions_deg"]),
+            **{name: number(f"{k}.{name}", raw[name], 0.0, strictly=True)
                for name in known[1:] if name in raw})
         if search.start_kgms > search.max_kgms:
-            raise _fail(f"{k}.start_kgms", f"must be <= max_kgms ({search.max_kgms:g}), "
+            raise fail(f"{k}.start_kgms", f"must be <= max_kgms ({search.max_kgms:g}), "
                                            f"got {search.start_kgms:g}")
         return search
-    raw = _mapping(key, value, ["directions_deg", "impulses_kgms"],
+    raw = mapping(key, value, ["directions_deg", "impulses_kgms"],
                    ["directions_deg", "impulses_kgms"])
-    return CrossPushes(_numbers(f"{key}.directions_deg", raw["directions_deg"]),
-                       _numbers(f"{key}.impulses_kgms", raw["impulses_kgms"], 0.0))
+    return CrossPushes(numbers(f"{key}.directions_deg", raw["directions_deg"]),
+                       numbers(f"{key}.impulses_kgms", raw["impulses_kgms"], 0.0))
 
 
 def parse_config(raw: Any) -> CampaignConfig:
     """Validate a parsed YAML document; raises :class:`CampaignError` naming key and value."""
+    try:
+        return _parse_config(raw)
+    except CampaignError:
+        raise
+    except InputError as e:
+        raise CampaignError(str(e)) from None
+
+
+def _parse_config(raw: Any) -> CampaignConfig:
     allowed = [f.name for f in fields(CampaignConfig)]
-    raw = _mapping("config", raw, allowed, ["name", "strategies", "pushes"])
+    raw = mapping("config", raw, allowed, ["name", "strategies", "pushes"])
     if not isinstance(raw["name"], str) or not raw["name"].strip():
-        raise _fail("name", f"must be a non-empty string, got {raw['name']!r}")
-    seeds = _list("seeds", raw.get("seeds", [0]))
+        raise fail("name", f"must be a non-empty string, got {raw['name']!r}")
+    seeds = nonempty_list("seeds", raw.get("seeds", [0]))
     for i, s in enumerate(seeds):
         if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-            raise _fail(f"seeds[{i}]", f"must be an integer >= 0, got {s!r}")
+            raise fail(f"seeds[{i}]", f"must be an integer >= 0, got {s!r}")
     return CampaignConfig(
         name=raw["name"],
-        strategies=_names("strategies", raw["strategies"], STRATEGIES),
-        pushes=[_entry(f"pushes[{i}]", e) for i, e in enumerate(_list("pushes", raw["pushes"]))],
-        variants=_names("variants", raw.get("variants", ["nominal"]), VARIANTS),
-        duration_s=_number("duration_s", raw.get("duration_s", 0.2), 0.0, strictly=True),
-        push_kind=_choice("push_kind", raw.get("push_kind", "force"), PUSH_KINDS),
-        settle_s=_number("settle_s", raw.get("settle_s", 5.0), 0.0, strictly=True),
+        strategies=names("strategies", raw["strategies"], STRATEGIES),
+        pushes=[_entry(f"pushes[{i}]", e) for i, e in enumerate(nonempty_list("pushes", raw["pushes"]))],
+        variants=names("variants", raw.get("variants", ["nominal"]), VARIANTS),
+        duration_s=number("duration_s", raw.get("duration_s", 0.2), 0.0, strictly=True),
+        push_kind=choice("push_kind", raw.get("push_kind", "force"), PUSH_KINDS),
+        settle_s=number("settle_s", raw.get("settle_s", 5.0), 0.0, strictly=True),
         seeds=list(seeds),
-        init_noise_rad=_number("init_noise_rad", raw.get("init_noise_rad", 0.0), 0.0),
-        logging=_choice("logging", raw.get("logging", "none"), LOGGING_POLICIES),
+        init_noise_rad=number("init_noise_rad", raw.get("init_noise_rad", 0.0), 0.0),
+        logging=choice("logging", raw.get("logging", "none"), LOGGING_POLICIES),
     )
 
 

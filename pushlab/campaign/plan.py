@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from pushlab.campaign.config import CampaignConfig, CrossPushes, ForceGrid, MaxPush
 from pushlab.sim.push import PushSpec, polar_force
-from pushlab.sim.trial import TrialSpec
+from pushlab.trials.spec import TrialSpec
 
 
 @dataclass(frozen=True)

@@ -38,14 +38,14 @@ from rich.progress import (
 from rich.text import Text
 
 from pushlab.campaign.config import CampaignConfig, CampaignError, load_config
-from pushlab.campaign.executor import check_engine, make_executor, run_one
-from pushlab.campaign.logs import boundary_ids, log_now, log_paths
 from pushlab.campaign.plan import Plan, PlannedTrial, Search, make_plan, plan_order
 from pushlab.campaign.plots import write_plots
 from pushlab.campaign.report import summarise, write_report
 from pushlab.campaign.store import JOURNAL, Store, export_parquet, frame
+from pushlab.engine.executor import check_engine, make_executor, run_one
+from pushlab.engine.logs import boundary_ids, log_now, log_paths
 from pushlab.search.maxpush import SearchResult, max_impulse
-from pushlab.sim.trial import TrialSpec
+from pushlab.trials.spec import TrialSpec
 
 SEARCH_TRIALS_GUESS = 12
 """Trials a max-push search is assumed to take until it has finished (progress total)."""

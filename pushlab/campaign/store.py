@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pushlab.sim.trial import TrialSpec
+from pushlab.trials.spec import TrialSpec
 
 JOURNAL = "journal.sqlite"
 

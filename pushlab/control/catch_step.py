@@ -48,7 +48,7 @@ point itself, the diagonal feet left the CoM outside their polygon once Phase 2 
 stopped it behind the front foot."""
 COP_MARGIN_M = 0.02
 """The front foot's CoP is kept this far inside its rear sole (heel to toe joint), as in the
-first step's swing (single_step.STANCE_COP_MARGIN_M)."""
+first step's swing (stepping.STANCE_COP_MARGIN_M)."""
 
 
 def omega_radps(state: SimState) -> float:

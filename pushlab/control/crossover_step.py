@@ -59,13 +59,7 @@ import numpy as np
 
 from pushlab.control import catch_step as catch
 from pushlab.control import trailing_step as trailing
-from pushlab.control.single_step import (
-    CATCH_PCG,
-    SteppingStrategy,
-    path_duration_s,
-    path_graph,
-    swing_arms,
-)
+from pushlab.control.stepping import CATCH_PCG, SteppingStrategy, path_duration_s, path_graph, swing_arms
 from pushlab.control.support import clip_to_sole
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
@@ -185,7 +179,7 @@ class CrossoverStrategy(SteppingStrategy):
         """The single step's, with the crossing side's arm raised (ARM_ABDUCTION_RAD) and
         the trunk bent toward the stance side (WAIST_LEAN_RAD) in the crossover's swing,
         and in the uncrossing catch the arms swinging against the catching leg as in the
-        first step (single_step.ARM_SWING_GAIN), from the hip angle the catch began at."""
+        first step (stepping.ARM_SWING_GAIN), from the hip angle the catch began at."""
         targets = super()._swing_targets(pose, state)
         if self.catching:
             hip = state.ix.joint_index(N.side_name(self.swing, "hip_flex"))

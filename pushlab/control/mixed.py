@@ -13,21 +13,21 @@ no other strategy is.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from pushlab.control.base import Strategy
-from pushlab.search.domains import ORDER, Domains
+from pushlab.control.domains import DEFAULT_DOMAINS, ORDER, Domains
 from pushlab.sim.push import PushSpec
 from pushlab.sim.state import SimState
+from pushlab.sim.strategy import Strategy
 
 MODES = ("velocity", "oracle")
 PICK_MARGIN = 0.95
 """A push is given to the lowest strategy whose hull, scaled by 0.95, holds it: the hull's
 vertices are that strategy's max pushes, right at its edge. A push outside every scaled
 hull goes to the lowest strategy whose full hull holds it (:meth:`Domains.pick`)."""
-DEFAULT_DOMAINS = Path(__file__).resolve().parents[2] / "policies" / "domains.json"
 
 
 class MixedStrategy:
@@ -36,10 +36,11 @@ class MixedStrategy:
     in_place = False
     required_steps: int | None = None
 
-    def __init__(self, q_stance: np.ndarray, domains: str | None = None, mode: str = "velocity",
+    def __init__(self, q_stance: np.ndarray, make: Callable[[str, np.ndarray], Strategy],
+                 domains: str | None = None, mode: str = "velocity",
                  margin: float = PICK_MARGIN) -> None:
-        from pushlab.control.registry import make_strategy
-
+        """``make`` builds a candidate strategy from its name and the stance pose
+        (:func:`pushlab.trials.registry.make_strategy`)."""
         if mode not in MODES:
             raise ValueError(f"mixed: unknown mode {mode!r} (known: {', '.join(MODES)})")
         path = Path(domains) if domains is not None else DEFAULT_DOMAINS
@@ -49,7 +50,7 @@ class MixedStrategy:
         self.mode = mode
         self.margin = margin
         self.name = "mixed" if mode == "velocity" else "mixed-oracle"
-        self.candidates: dict[str, Strategy] = {n: make_strategy(n, q_stance) for n in ORDER
+        self.candidates: dict[str, Strategy] = {n: make(n, q_stance) for n in ORDER
                                                 if n in self.domains.points}
         self.current: Strategy = self.candidates[ORDER[0]]
         self.picked: str | None = None

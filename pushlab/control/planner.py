@@ -7,7 +7,7 @@ leg reaches with a straight knee; the nearer leg bends its knee just enough to r
 foot. Hip flexion/abduction point each leg at its ankle, and the ankles undo the leg's
 tilt so the soles stay flat. Arms, trunk and neck keep the quiescent stance pose. The
 stepping controllers servo the soles level in the world in Phase 3 instead of using this
-pose's ankle angles (``LEVEL_FEET_PHASES`` in :mod:`pushlab.control.single_step`).
+pose's ankle angles (``LEVEL_FEET_PHASES`` in :mod:`pushlab.control.stepping`).
 """
 
 from __future__ import annotations

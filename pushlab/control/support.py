@@ -38,7 +38,7 @@ SOLE_MARGIN_M = 0.01
 """How far inside a sole's edge the pushing point is kept."""
 MIN_LOAD_SHARE = 0.15
 """With both feet down, each carries at least this share of the weight: an in-place
-strategy must not unload a foot (a lift-off is a step, DESIGN.md "Recovered")."""
+strategy must not unload a foot (a lift-off is a step, docs/design.md "Recovered")."""
 MIN_MEASURED_LOAD_SHARE = 0.35
 """Below this measured share of the weight a stance foot's commanded share is raised
 (:func:`regulate_load`); quiet stance (0.5 each) leaves it idle."""

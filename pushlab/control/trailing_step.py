@@ -2,7 +2,7 @@
 
 Paper IV intro: the double step "steps twice, and brings the trailing foot next to the
 stepping foot when returning to the upright posture"; read here as after Phase 2 has
-stopped the CoM (:mod:`pushlab.control.single_step`). The mechanics of that step:
+stopped the CoM (:mod:`pushlab.control.stepping`). The mechanics of that step:
 
 - The shift: with both feet down the CoM is carried over the front foot's rear sole
   (:func:`shift_goal_xy`, the contact QP's CoM task with the trailing foot unloaded), and

@@ -27,11 +27,10 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 import pushlab
-from pushlab.control.registry import make_strategy
 from pushlab.log.geometry import FLOOR_HALF_SIZE_M, shapes
 from pushlab.sim.episode import Episode
 from pushlab.sim.outcome import Trace
-from pushlab.sim.trial import TrialResult, TrialSpec, stance_pose
+from pushlab.trials.run import TrialResult
 
 CHUNK_BYTES = 256 * 1024
 """Uncompressed chunk size: a chunk (about 0.2 s of sim time) reaches the disk when full."""
@@ -134,7 +133,7 @@ META_SCHEMA = _obj(
 OUTCOME_SCHEMA = _obj("pushlab.Outcome", trial_id=_STR, recovered=_BOOL,
                       failure_reason=_nullable(_STR), steps_taken=_INT, in_place=_BOOL,
                       unstable=_BOOL) | {
-    "description": "The trial record (pushlab.sim.trial.trial_record) plus in_place and "
+    "description": "The trial record (pushlab.trials.run.trial_record) plus in_place and "
                    "unstable; only the listed keys are required."}
 
 TOPICS: dict[str, dict] = {
@@ -190,12 +189,6 @@ def _xyz(v: list) -> dict:
 
 def _xyzw(q_wxyz: list) -> dict:
     return {"x": q_wxyz[1], "y": q_wxyz[2], "z": q_wxyz[3], "w": q_wxyz[0]}
-
-
-def verdict_rules_of(spec: TrialSpec) -> tuple[bool, int | None]:
-    """The trial strategy's ``in_place`` flag and its ``required_steps``."""
-    strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
-    return bool(strategy.in_place), strategy.required_steps
 
 
 def _state_messages(ep: Episode) -> Iterator[Stamped]:
@@ -289,10 +282,10 @@ def scene_update(variant: str) -> dict:
     return {"deletions": [], "entities": list(entities.values())}
 
 
-def _one_off_messages(result: TrialResult, verdict_rules: tuple[bool, int | None]) -> list[Stamped]:
+def _one_off_messages(result: TrialResult) -> list[Stamped]:
     """Meta, push and scene at t = 0, the events, and the outcome at the end."""
     spec, ep, info = result.spec, result.episode, result.episode.info
-    in_place, required_steps = verdict_rules
+    in_place, required_steps = result.in_place, result.required_steps
     push = spec.push
     meta = {
         "trial_id": spec.trial_id, "pushlab_version": pushlab.__version__,
@@ -340,7 +333,7 @@ def write_mcap(path: str | Path, result: TrialResult) -> Path:
             schema["title"], "jsonschema", json.dumps(schema, separators=(",", ":")).encode()))
             for topic, schema in TOPICS.items()}
         seq: Counter[str] = Counter()
-        stream = heapq.merge(_one_off_messages(result, verdict_rules_of(result.spec)),
+        stream = heapq.merge(_one_off_messages(result),
                              _state_messages(ep), _tf_messages(ep), key=lambda m: m[0])
         for t_ns, topic, msg in stream:
             w.add_message(channel[topic], log_time=t_ns, data=_encode(msg), publish_time=t_ns,

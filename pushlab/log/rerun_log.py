@@ -21,7 +21,7 @@ from pushlab.model.builder import load
 from pushlab.model.names import CHEST_SITE, JOINTS
 from pushlab.sim.episode import Episode
 from pushlab.sim.queries import rotate_by_quats, support_polygon
-from pushlab.sim.trial import TrialResult
+from pushlab.trials.run import TrialResult
 
 SPATIAL_RATE_HZ = 100.0
 PUSH_ARROW_M = 0.4

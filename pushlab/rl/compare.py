@@ -1,6 +1,6 @@
 """The side-by-side table: per strategy and direction, the max-push search
 (:func:`pushlab.search.maxpush.maxpush_direction`) and the success rate over a fixed,
-seeded push set, every evaluation an ordinary trial (:func:`pushlab.sim.trial.run_trial`)."""
+seeded push set, every evaluation an ordinary trial (:func:`pushlab.trials.run.run_trial`)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from pushlab.campaign.executor import make_executor
+from pushlab.engine.executor import make_executor
 from pushlab.search.maxpush import maxpush_direction
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
 
 def push_set(n: int, seed: int, low_kgms: float, high_kgms: float) -> list[float]:

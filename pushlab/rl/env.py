@@ -1,4 +1,4 @@
-"""A gymnasium push-recovery environment on the same model and push protocol (DESIGN.md).
+"""A gymnasium push-recovery environment on the same model and push protocol (docs/design.md).
 
 Each episode starts from the settled quiescent stance; a chest push of random direction
 (uniform in ``direction_range_deg``), impulse (uniform in ``impulse_range_kgms``, which a
@@ -38,7 +38,7 @@ from pushlab.sim.index import ModelIndex
 from pushlab.sim.outcome import PELVIS_LOW_FRACTION, SETTLED_COM_SPEED_MPS, UPRIGHT_TILT_DEG
 from pushlab.sim.push import PushSpec, apply_push
 from pushlab.sim.state import SimState
-from pushlab.sim.trial import settled_state, stance_pose
+from pushlab.trials.run import settled_state, stance_pose
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 FALL_PENALTY = -10.0

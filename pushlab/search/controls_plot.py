@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from pushlab.search.controls import ControlTable
+from pushlab.control.tables import ControlTable
 
 GRID_POINTS = 60
 """Evaluation points per axis of the drawn surfaces."""

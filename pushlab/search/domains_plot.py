@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from pushlab.search.domains import ORDER, Domains, mirrored
+from pushlab.control.domains import ORDER, Domains, mirrored
 
 COLOURS = {"hip": "tab:green", "single-step": "tab:blue", "double-step": "tab:purple",
            "crossover": "tab:orange"}

@@ -41,7 +41,7 @@ from pushlab.model.builder import load, segment_geometry
 from pushlab.model.params import variant_params
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.trial import settled_data
+from pushlab.trials.run import settled_data
 
 STEP_TIME_S = 0.3
 """Swing duration of a recovery step [s] (the single-step trials touch down 0.2-0.3 s

@@ -13,28 +13,20 @@ single bisection can land on when the response is not monotone (FIELD-NOTES
 from __future__ import annotations
 
 import math
-import multiprocessing as mp
 import os
 from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from functools import partial
 
-from pushlab.campaign.ordered import map_in_order
+from pushlab.engine.executor import LocalPool
+from pushlab.engine.ordered import map_in_order
 from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, run_trial
+from pushlab.trials.run import run_trial
+from pushlab.trials.spec import TrialSpec
 
-MP_START_METHOD = "forkserver"
-"""Worker start method. ``fork`` gives the same bits and starts ~1 s faster per worker, but
-forking a parent that runs threads (a rich progress bar's refresh thread, rerun) or holds an
-EGL context can deadlock the child; ``forkserver`` workers start clean (and also match a
-serial run bit for bit, tests/test_search_maxpush)."""
-BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-"""One BLAS thread per worker process: a trial's linear algebra is on 3x3 to 36x36 matrices,
-and multi-threaded BLAS in every worker oversubscribes the cores (a campaign, 2 workers vs 1
-on this 2-core machine: 1.15x with the default threads, 1.28-1.44x with one)."""
 _KEY_DIGITS = 9
 """Impulses are memoised rounded to this many decimals, so k * grid hits the same key."""
 
@@ -70,13 +62,6 @@ class _Memo:
         if key not in self.results:
             self.results[key] = bool(self._recovers(key))
         return self.results[key]
-
-
-def pin_blas_threads() -> None:
-    """Set BLAS_THREAD_VARS to 1 unless the user set them; call before starting workers
-    (the forkserver and its children inherit the environment)."""
-    for var in BLAS_THREAD_VARS:
-        os.environ.setdefault(var, "1")
 
 
 def _islands(evaluations: list[tuple[float, bool]],
@@ -224,8 +209,7 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
             if progress is not None:
                 progress(results[-1])
         return results
-    pin_blas_threads()
-    with ProcessPoolExecutor(n_workers, mp_context=mp.get_context(MP_START_METHOD)) as pool:
+    with LocalPool(n_workers) as pool:
         return map_in_order(pool, _call, jobs, progress)
 
 

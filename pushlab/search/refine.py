@@ -29,16 +29,17 @@ import pandas as pd
 from scipy import ndimage
 from scipy.spatial import Delaunay
 
-from pushlab.campaign.config import CampaignError, parse_axis
-from pushlab.campaign.executor import run_in_order
-from pushlab.campaign.plots import success_map
-from pushlab.control.single_step import TABLE_STRATEGIES
-from pushlab.search.controls import ControlSample, ControlTable
-from pushlab.search.domains import ORDER, Domains, push_end_velocity_mps
+from pushlab.control.domains import ORDER, Domains
+from pushlab.control.stepping import TABLE_STRATEGIES
+from pushlab.control.tables import ControlSample, ControlTable
+from pushlab.engine.executor import run_in_order
+from pushlab.search.domains import push_end_velocity_mps
 from pushlab.search.maxpush import maxpush
 from pushlab.search.steps import SearchConfigError, has_push, read_mapping, search_push
+from pushlab.search.success_map import success_map
 from pushlab.sim.push import PushSpec, polar_force
-from pushlab.sim.trial import TrialSpec
+from pushlab.trials.spec import TrialSpec
+from pushlab.validate import InputError, parse_axis
 
 _KEYS = {"strategy", "variant", "table", "domains", "duration_s", "fx_n", "fy_n",
          "window_rad", "window_cells", "search_refine_rounds", "rounds", "maxpush_directions_deg"}
@@ -87,7 +88,7 @@ def _range(raw: object, key: str) -> tuple[float, ...]:
     config's force-grid axis)."""
     try:
         return tuple(parse_axis(key, raw).values())
-    except CampaignError as e:
+    except InputError as e:
         raise SearchConfigError(str(e)) from None
 
 

@@ -7,11 +7,11 @@ from collections.abc import Callable
 from concurrent.futures import Executor
 from pathlib import Path
 
-from pushlab.campaign.executor import run_in_order
-from pushlab.search.controls import ControlTable
+from pushlab.control.tables import ControlTable
+from pushlab.engine.executor import run_in_order
 from pushlab.search.steps import PUSH_DURATION_S
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec
+from pushlab.trials.spec import TrialSpec
 
 
 def robustness(table_path: str | Path, variants: list[str], executor: Executor,

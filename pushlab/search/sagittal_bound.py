@@ -38,7 +38,7 @@ import numpy as np
 
 from pushlab.model import names as N
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.trial import settled_data
+from pushlab.trials.run import settled_data
 
 LINKS = ("shank", "thigh", "pelvis", "trunk")
 """The chain from the ankles up; joint i connects link i to the one below it (ground for 0)."""

@@ -2,7 +2,7 @@
 
 For every sample push (direction, impulse) a grid over the swing-hip controls
 c = (θs, θl) is simulated with the stepping strategy; the most robust successful cell
-(:func:`pushlab.search.controls.robust_cell`) is kept, then a finer grid (half the
+(:func:`robust_cell`) is kept, then a finer grid (half the
 spacing, same size) centred on it is searched and the pick is repeated ("coarse to
 fine"). Each sample stores the CoM velocity at push end, which is what the controller
 measures before it acts, so the table's surface c(v) is looked up on the same quantity.
@@ -21,14 +21,15 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from scipy import ndimage
 
-from pushlab.campaign.executor import run_in_order
-from pushlab.search.controls import ControlSample, ControlTable, robust_cell
+from pushlab.control.tables import ControlSample, ControlTable
+from pushlab.engine.executor import run_in_order
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec
+from pushlab.trials.spec import TrialSpec
 
 PUSH_DURATION_S = 0.2
-"""The protocol's push duration (DESIGN.md "Push protocol")."""
+"""The protocol's push duration (docs/design.md "Push protocol")."""
 _SAMPLE_KEYS = {"direction_deg", "impulses_kgms", "theta_s_rad", "theta_l_rad"}
 _TOP_KEYS = {"strategy", "variant", "refine_rounds", "samples"}
 
@@ -221,3 +222,23 @@ def table_of(config: StepSearchConfig, samples: list[ControlSample],
                {"config": asdict(config), "added": [asdict(s) for s in samples]}]
     return replace(base, samples=[*base.samples, *samples],
                    search=base.search | {"extensions": history})
+
+
+def robust_cell(success: np.ndarray) -> tuple[tuple[int, int], int] | None:
+    """The most robust cell of a success grid, and the size of its region (None if none).
+
+    Largest 4-connected region of successes; within it, the cell farthest from any
+    failure or the grid border (Euclidean distance transform), ties going to the cell
+    nearest the region's centroid.
+    """
+    labels, n = ndimage.label(success)
+    if n == 0:
+        return None
+    sizes = ndimage.sum(success, labels, index=range(1, n + 1))
+    best = int(np.argmax(sizes)) + 1
+    region = labels == best
+    depth = np.where(region, ndimage.distance_transform_edt(np.pad(region, 1))[1:-1, 1:-1], -1)
+    deepest = np.argwhere(depth == depth.max())
+    centroid = np.argwhere(region).mean(axis=0)
+    cell = deepest[np.argmin(np.linalg.norm(deepest - centroid, axis=1))]
+    return (int(cell[0]), int(cell[1])), int(sizes[best - 1])

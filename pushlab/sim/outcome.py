@@ -1,4 +1,4 @@
-"""The verdict of a trial, exactly as DESIGN.md defines "recovered".
+"""The verdict of a trial, exactly as docs/design.md defines "recovered".
 
 Within ``settle_s`` after the push ends: no geom but the feet ever touches the ground,
 the pelvis never drops below 70 % of its standing height, and at the end the horizontal
@@ -116,7 +116,7 @@ def _time_to_settle(t: np.ndarray, still: np.ndarray, push_end_s: float) -> floa
 
 
 def classify(trace: Trace) -> Outcome:
-    """The outcome of a trial from its trace (DESIGN.md "Recovered")."""
+    """The outcome of a trial from its trace (docs/design.md "Recovered")."""
     t = trace.time_s
     feet0 = trace.sole_pos_m[np.searchsorted(t, trace.push_start_s).clip(0, len(t) - 1)]
     slide = np.linalg.norm(trace.sole_pos_m[:, :, :2] - feet0[None, :, :2], axis=2)

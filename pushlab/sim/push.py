@@ -1,4 +1,4 @@
-"""Push primitives (DESIGN.md push protocol): a force pulse at the chest, a velocity kick."""
+"""Push primitives (docs/design.md push protocol): a force pulse at the chest, a velocity kick."""
 
 from __future__ import annotations
 

@@ -10,20 +10,20 @@ from pathlib import Path
 from typing import Annotated, TypeVar
 
 import typer
-from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from pushlab.cli import (
+from pushlab.cli.app import (
     PAPER_DIRS,
     BadInput,
-    _check_names,
-    _dash,
-    _emit_json,
-    _parse_directions,
     app,
+    check_names,
+    dash,
+    emit_json,
     err,
     output_path,
+    parse_directions,
+    print_table,
 )
 
 T = TypeVar("T")
@@ -37,7 +37,7 @@ def _read_config(path: Path, loader: Callable[[Path], T]) -> T:
         cfg = loader(path)
     except (KeyError, TypeError, ValueError) as e:
         raise BadInput(f"{path}: {e}") from None
-    _check_names(cfg.strategy, cfg.variant)  # type: ignore[attr-defined]
+    check_names(cfg.strategy, cfg.variant)  # type: ignore[attr-defined]
     return cfg
 
 
@@ -52,8 +52,8 @@ def search_steps(
     as_json: Annotated[bool, typer.Option("--json", help="Print the samples as JSON.")] = False,
 ) -> None:
     """Find the most robust step controls (θs, θl) per sample push and save the table."""
-    from pushlab.campaign.executor import make_executor
-    from pushlab.search.controls import ControlTable
+    from pushlab.control.tables import ControlTable
+    from pushlab.engine.executor import make_executor
     from pushlab.search.steps import (
         SearchConfigError,
         load_config,
@@ -95,10 +95,10 @@ def search_steps(
                               base=base)
     path = table.save(out)
     if as_json:
-        _emit_json([s.__dict__ for s in table.samples])
+        emit_json([s.__dict__ for s in table.samples])
         return
     view = Table("direction [deg]", "ΔP [kg m/s]", "v at push end [m/s]", "θs [rad]", "θl [rad]",
-                 "grid success", "region", title=f"{cfg.strategy} step controls → {path}")
+                 "grid success", "region [cells]", title=f"{cfg.strategy} step controls → {path}")
     for cell, sample in rows:
         v = f"({cell.com_vel_mps[0]:+.2f}, {cell.com_vel_mps[1]:+.2f})"
         if sample is None:
@@ -107,7 +107,7 @@ def search_steps(
             view.add_row(f"{cell.direction_deg:g}", f"{cell.impulse_kgms:g}", v,
                          f"{sample.controls_rad[0]:+.3f}", f"{sample.controls_rad[1]:+.3f}",
                          f"{100 * sample.success_fraction:.0f} %", str(sample.region_cells))
-    Console().print(view)
+    print_table(view)
 
 
 @app.command()
@@ -119,7 +119,7 @@ def refine(
 ) -> None:
     """Verify a step-control table over its domain and add samples at the failure
     regions' centroids until the domain recovers or the round limit (paper V, Fig. 4)."""
-    from pushlab.campaign.executor import make_executor
+    from pushlab.engine.executor import make_executor
     from pushlab.search.refine import kept_round, load_refine_config, max_push_cell
     from pushlab.search.refine import refine as run_refine
 
@@ -146,15 +146,15 @@ def refine(
     for r in rounds:
         view.add_row(str(r.round), str(len(r.points_n)), str(len(r.points_n) - r.failures),
                      str(len(r.centroids_n)), str(sum(a["found"] for a in r.added)))
-    Console().print(view)
+    print_table(view)
     check_path = out / "maxpush.json"
     if cfg.maxpush_directions_deg:
-        check = Table("direction [deg]", "floor", "before: max (robust)", "after: max (robust)",
+        check = Table("direction [deg]", "floor [kg m/s]", "before: max (robust)", "after: max (robust)",
                       title="max push before and after the refinement [kg m/s]")
         for c in json.loads(check_path.read_text()):
             check.add_row(f"{c['direction_deg']:g}", f"{c['floor_kgms']:.2f}",
                           max_push_cell(c["before"]), max_push_cell(c["after"]))
-        Console().print(check)
+        print_table(check)
     err.print(f"table.json is table_round_{kept_round(rounds).round}.json (the fewest failures)")
     err.print(f"wrote {out / 'report.md'}, {out / 'table.json'}, the round maps"
               + (f" and {check_path}" if cfg.maxpush_directions_deg else ""))
@@ -166,7 +166,7 @@ def plot_controls(
     out: Annotated[Path, typer.Option(callback=output_path, help="PNG to write.")] = Path("controls.png"),
 ) -> None:
     """Draw θs(v) and θl(v) with the sample points (paper Fig. 2)."""
-    from pushlab.search.controls import ControlTable
+    from pushlab.control.tables import ControlTable
     from pushlab.search.controls_plot import plot_controls as draw
 
     try:
@@ -192,17 +192,18 @@ def domains(
     as_json: Annotated[bool, typer.Option("--json", help="Print the max-push results as JSON.")] = False,
 ) -> None:
     """Each strategy's max push per direction, the nested hulls and domains (paper V, Fig. 3)."""
-    from pushlab.search.domains import ORDER, build_domains
+    from pushlab.control.domains import ORDER
+    from pushlab.search.domains import build_domains
     from pushlab.search.domains_plot import plot_domains
 
     names = tuple(s.strip() for s in strategies.split(",") if s.strip())
     for name in names:
-        _check_names(name)
+        check_names(name)
         if name not in ORDER:
             raise BadInput(f"--strategies: {name!r} is not one of the mixed controller's "
                            f"({', '.join(ORDER)})")
-    _check_names(variant=variant)
-    dirs = tuple(_parse_directions(directions))
+    check_names(variant=variant)
+    dirs = tuple(parse_directions(directions))
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task("domains", total=len(names) * len(dirs))
         found, results = build_domains(names, dirs, variant, workers=workers,
@@ -211,16 +212,16 @@ def domains(
     picture = plot_domains(found, plot or path.with_suffix(".png"))
     err.print(f"wrote {path} and {picture}")
     if as_json:
-        _emit_json(results)
+        emit_json(results)
         return
-    view = Table("strategy", "direction [deg]", "robust ΔP [kg m/s]", "ΔP/M [m/s]", "max ΔP (bisection)",
-                 "v at push end [m/s]", title=f"strategy domains, {variant}")
+    view = Table("strategy", "direction [deg]", "robust ΔP [kg m/s]", "ΔP/M [m/s]",
+                 "max ΔP (bisection) [kg m/s]", "v at push end [m/s]", title=f"strategy domains, {variant}")
     for r, name in zip(results, [n for n in names for _ in dirs], strict=True):
         point = next(p for p in found.points[name] if p.direction_deg == r["direction_deg"])
         view.add_row(name, f"{r['direction_deg']:g}", f"{r['robust_max_impulse_kgms']:.1f}",
                      f"{r['robust_max_impulse_per_mass_mps']:.3f}", f"{r['max_impulse_kgms']:.1f}",
                      f"({point.com_vel_mps[0]:+.2f}, {point.com_vel_mps[1]:+.2f})")
-    Console().print(view)
+    print_table(view)
 
 
 @app.command()
@@ -237,25 +238,24 @@ def table1(
         task = bar.add_task(f"table1 {cfg.strategy}", total=len(cfg.directions_deg))
         rows = run_table1(cfg, workers, progress=lambda _: bar.advance(task))
     if as_json:
-        _emit_json(rows)
+        emit_json(rows)
         return
     names = list(cfg.directions_deg)
     paper = Table("paper", "controller", *[f"{n} ΔP [kg m/s]" for n in names], title="Table I (quoted)")
     for ref, controller, values in PAPER_ROWS:
         paper.add_row(ref, controller, *[f"{values[n]:g}" if n in values else "-" for n in names])
-    ours = Table("direction", "ΔP [kg m/s]", "robust ΔP", "ΔP/M [m/s]", "paper ΔP/M",
+    ours = Table("direction", "ΔP [kg m/s]", "robust ΔP [kg m/s]", "ΔP/M [m/s]", "paper ΔP/M [m/s]",
                  "v at push end [m/s]", *[f"/ bound {step_label(s)}" for s in BOUND_STEPS],
                  title=f"this model: {cfg.strategy} on {cfg.variant}")
     for r in rows:
         v = r["com_vel_at_push_end_mps"] or [float("nan")] * 2
         ours.add_row(r["direction"], f"{r['max_impulse_kgms']:.1f}", f"{r['robust_max_impulse_kgms']:.1f}",
                      f"{r['max_impulse_per_mass_mps']:.3f}",
-                     _dash(r["paper_max_impulse_per_mass_mps"], "{:.2f}"),
+                     dash(r["paper_max_impulse_per_mass_mps"], "{:.2f}"),
                      f"({v[0]:+.2f}, {v[1]:+.2f})",
                      *[f"{r['fraction_of_bound'][step_label(s)]:.2f}" for s in BOUND_STEPS])
-    console = Console()
-    console.print(paper)
-    console.print(ours)
+    print_table(paper)
+    print_table(ours)
 
 
 @app.command()
@@ -268,13 +268,13 @@ def robustness(
     as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
 ) -> None:
     """Which sample pushes of a control table still recover on changed models (paper VI)."""
-    from pushlab.campaign.executor import make_executor
-    from pushlab.search.controls import ControlTable
+    from pushlab.control.tables import ControlTable
+    from pushlab.engine.executor import make_executor
     from pushlab.search.robustness import robustness as run_robustness
 
     names = [v.strip() for v in variants.split(",") if v.strip()]
     for name in names:
-        _check_names(variant=name)
+        check_names(variant=name)
     if not table.exists():
         raise BadInput(f"--table: {str(table)!r} does not exist")
     total = len(ControlTable.load(table).samples) * len(names)
@@ -282,14 +282,14 @@ def robustness(
         task = bar.add_task("robustness", total=total)
         rows = run_robustness(table, names, pool, on_trial=lambda _: bar.advance(task))
     if as_json:
-        _emit_json(rows)
+        emit_json(rows)
         return
     view = Table("direction [deg]", "ΔP [kg m/s]", *names, title=f"robustness of {table} (✓ recovered)")
     for key in dict.fromkeys((r["direction_deg"], r["impulse_kgms"]) for r in rows):
         cells = {r["model_variant"]: r for r in rows if (r["direction_deg"], r["impulse_kgms"]) == key}
         view.add_row(f"{key[0]:g}", f"{key[1]:g}",
                      *["✓" if cells[n]["recovered"] else f"✗ {cells[n]['failure_reason']}" for n in names])
-    Console().print(view)
+    print_table(view)
     for name in names:
         ok = sum(r["recovered"] for r in rows if r["model_variant"] == name)
         err.print(f"{name}: {ok}/{sum(r['model_variant'] == name for r in rows)} sample pushes recover")

@@ -17,19 +17,35 @@ from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from pushlab.campaign.config import CampaignError
-from pushlab.campaign.logs import log_now, write_logs
-from pushlab.campaign.ordered import map_in_order
-from pushlab.search.maxpush import MP_START_METHOD, pin_blas_threads
-from pushlab.sim.trial import TrialSpec, error_record, run_trial
+from pushlab.engine.logs import log_now, write_logs
+from pushlab.engine.ordered import map_in_order
+from pushlab.trials.run import error_record, run_trial
+from pushlab.trials.spec import TrialSpec
+from pushlab.validate import InputError
 
 ENGINES = ("local", "ray")
+MP_START_METHOD = "forkserver"
+"""Worker start method. ``fork`` gives the same bits and starts ~1 s faster per worker, but
+forking a parent that runs threads (a rich progress bar's refresh thread, rerun) or holds an
+EGL context can deadlock the child; ``forkserver`` workers start clean (and also match a
+serial run bit for bit, tests/test_search_maxpush)."""
+BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+"""One BLAS thread per worker process: a trial's linear algebra is on 3x3 to 36x36 matrices,
+and multi-threaded BLAS in every worker oversubscribes the cores (a campaign, 2 workers vs 1
+on this 2-core machine: 1.15x with the default threads, 1.28-1.44x with one)."""
+
+
+def pin_blas_threads() -> None:
+    """Set BLAS_THREAD_VARS to 1 unless the user set them; call before starting workers
+    (the forkserver and its children inherit the environment)."""
+    for var in BLAS_THREAD_VARS:
+        os.environ.setdefault(var, "1")
 
 
 def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none") -> dict:
     """Run a trial and return its record; write its logs when ``policy`` asks for them now.
 
-    A trial that raises gives :func:`~pushlab.sim.trial.error_record`; a failure to write
+    A trial that raises gives :func:`~pushlab.trials.run.error_record`; a failure to write
     the logs keeps the record and notes the message under ``error``.
     """
     try:
@@ -71,7 +87,7 @@ class InlineExecutor(Executor):
 
 
 class LocalPool(ProcessPoolExecutor):
-    """A pool of ``workers`` processes started clean (``search.maxpush.MP_START_METHOD``)."""
+    """A pool of ``workers`` processes started clean (MP_START_METHOD)."""
 
     def __init__(self, workers: int) -> None:
         pin_blas_threads()
@@ -107,16 +123,16 @@ class RayExecutor(Executor):
 
 
 def check_engine(engine: str, workers: int | None) -> None:
-    """Raise :class:`CampaignError` for an unknown engine, bad worker count or missing Ray."""
+    """Raise :class:`InputError` for an unknown engine, bad worker count or missing Ray."""
     if engine not in ENGINES:
-        raise CampaignError(f"--engine: unknown engine {engine!r} (known: {', '.join(ENGINES)})")
+        raise InputError(f"--engine: unknown engine {engine!r} (known: {', '.join(ENGINES)})")
     if workers is not None and workers < 1:
-        raise CampaignError(f"--workers: must be >= 1, got {workers}")
+        raise InputError(f"--workers: must be >= 1, got {workers}")
     if engine == "ray":
         try:
             import ray  # noqa: F401
         except ImportError:
-            raise CampaignError("--engine: 'ray' needs Ray: pip install 'pushlab[ray]'") from None
+            raise InputError("--engine: 'ray' needs Ray: pip install 'pushlab[ray]'") from None
 
 
 def make_executor(engine: str = "local", workers: int | None = None,

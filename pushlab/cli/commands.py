@@ -1,14 +1,13 @@
-"""The ``pushlab`` command line: thin wrappers that parse, build a spec and call the library.
+"""The ``pushlab`` command line: trials, the model, searches, campaigns, recordings, bench and
+learning: thin wrappers that parse, build a spec and call the library.
 
-Exit codes (DESIGN.md): 0 for a completed command whatever a trial's outcome, 2 for bad
+Exit codes (docs/design.md): 0 for a completed command whatever a trial's outcome, 2 for bad
 input (one line naming the bad value, no traceback), 1 for an internal error. Machine
 output (``--json``) goes to stdout, everything for people to stderr.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import shutil
 import subprocess
 import sys
@@ -19,64 +18,21 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  rich_markup_mode="markdown",
-                  help="pushlab: humanoid push-recovery laboratory (Yin & van de Panne 2007).")
-err = Console(stderr=True)
-
-
-class BadInput(typer.BadParameter):
-    """Bad user input: reported on one line, exit code 2."""
-
-    def format_message(self) -> str:
-        return self.message
-
-
-def _raw_value(argv: list[str], opts: list[str]) -> str | None:
-    """The text the user gave for an option, e.g. ``abc`` in ``--direction abc``."""
-    for i, token in enumerate(argv):
-        for opt in opts:
-            if token == opt and i + 1 < len(argv):
-                return argv[i + 1]
-            if token.startswith(opt + "="):
-                return token[len(opt) + 1:]
-    return None
-
-
-def _usage_message(e: typer.TyperException) -> str:
-    """One line for a usage error, naming the offending value where one was given."""
-    message = e.format_message()
-    param = getattr(e, "param", None)
-    if param is not None and not isinstance(e, BadInput):
-        raw = _raw_value(sys.argv[1:], list(getattr(param, "opts", [])))
-        if raw is not None:
-            message = f"{message} (got {raw!r})"
-    return message
-
-
-def _check_finite(name: str, value: float | None, minimum: float | None = None,
-                  strictly: bool = False) -> None:
-    if value is None:
-        return
-    if not math.isfinite(value):
-        raise BadInput(f"{name} must be a finite number, got {value}")
-    if minimum is not None and (value < minimum or (strictly and value == minimum)):
-        op = ">" if strictly else ">="
-        raise BadInput(f"{name} must be {op} {minimum:g}, got {value:g}")
-
-
-def output_path(param: typer.CallbackParam, path: Path | None) -> Path | None:
-    """Option callback for a path to write: refuse one that is another option (``--mcap
-    --rrd``, ``--out --resume``: the option took the next one as its value), before the
-    command runs, so nothing is written under that name."""
-    if path is not None and path.name.startswith("-"):
-        raise BadInput(f"{param.opts[0]} needs a path, got {str(path)!r}")
-    return path
-
-
-def _emit_json(obj: object) -> None:
-    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
-    sys.stdout.flush()
+from pushlab.cli.app import (
+    PAPER_DIRS,
+    TABLE_WIDTH,
+    BadInput,
+    app,
+    check_finite,
+    check_names,
+    dash,
+    emit_json,
+    err,
+    output_path,
+    parse_directions,
+    parse_floats,
+    print_table,
+)
 
 
 def _record_table(record: dict) -> Table:
@@ -106,16 +62,17 @@ def trial(
 ) -> None:
     """Run one push trial and print its record."""
     from pushlab.sim.push import PushSpec
-    from pushlab.sim.trial import TrialSpec, run_trial
+    from pushlab.trials.run import run_trial
+    from pushlab.trials.spec import TrialSpec
 
     if (impulse is None) == (force is None):
         raise BadInput("give exactly one of --impulse KGMS or --force N")
-    _check_finite("--direction", direction)
-    _check_finite("--impulse", impulse, 0.0)
-    _check_finite("--force", force, 0.0)
-    _check_finite("--duration", duration, 0.0, strictly=True)
-    _check_finite("--noise", noise, 0.0)
-    _check_names(strategy, variant)
+    check_finite("--direction", direction)
+    check_finite("--impulse", impulse, 0.0)
+    check_finite("--force", force, 0.0)
+    check_finite("--duration", duration, 0.0, strictly=True)
+    check_finite("--noise", noise, 0.0)
+    check_names(strategy, variant)
     if kind not in ("force", "kick"):
         raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")
     force_n = force if force is not None else impulse / duration
@@ -134,7 +91,7 @@ def trial(
     verdict = "recovered" if rec["recovered"] else f"not recovered ({rec['failure_reason']})"
     err.print(f"[bold]{verdict}[/bold]")
     if as_json:
-        _emit_json(result.record)
+        emit_json(result.record)
 
 
 @app.command()
@@ -146,12 +103,12 @@ def model(
     from pushlab.model.params import VARIANT_DOCS
     from pushlab.model.summary import model_summary
 
-    _check_names(variant=variant)
+    check_names(variant=variant)
     s = model_summary(variant)
     if as_json:
-        _emit_json(s)
+        emit_json(s)
         return
-    out = Console()
+    out = Console(width=max(TABLE_WIDTH, shutil.get_terminal_size((TABLE_WIDTH, 24)).columns))
     out.print(f"[bold]{variant}[/bold]: {VARIANT_DOCS[variant]}")
     out.print(f"total mass {s['total_mass_kg']:.2f} kg, height {s['height_m']:.3f} m, "
               f"{s['internal_dof']} internal DoF (nq={s['nq']}, nv={s['nv']}, nu={s['nu']}), "
@@ -166,40 +123,6 @@ def model(
     for name, mass in s["bodies"].items():
         masses.add_row(name, f"{mass:.3f}")
     out.print(masses)
-
-
-def _parse_floats(name: str, text: str, minimum: float | None = None) -> list[float]:
-    """Comma-separated finite numbers (each >= ``minimum``); bad input naming ``name``."""
-    try:
-        values = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}") from None
-    if not values:
-        raise BadInput(f"{name} must be comma-separated numbers, got {text!r}")
-    for v in values:
-        _check_finite(name, v, minimum)
-    return values
-
-
-def _parse_directions(text: str) -> list[float]:
-    return _parse_floats("--directions", text)
-
-
-def _check_names(strategy: str | None = None, variant: str | None = None) -> None:
-    """Bad input for an unknown strategy or variant, with the registries' own message."""
-    from pushlab.control.registry import strategy_factory
-    from pushlab.model.params import variant_params
-
-    try:
-        if strategy is not None:
-            strategy_factory(strategy)
-        if variant is not None:
-            variant_params(variant)
-    except KeyError as e:
-        raise BadInput(e.args[0]) from None
-
-
-PAPER_DIRS = "0,-45,-90,-135,180"
 
 
 def _parse_steps(text: str) -> int | None:
@@ -232,12 +155,12 @@ def maxpush(
 
     from pushlab.search.maxpush import maxpush as run_maxpush
 
-    dirs = _parse_directions(directions)
-    _check_names(strategy, variant)
+    dirs = parse_directions(directions)
+    check_names(strategy, variant)
     if above is not None:
-        _check_names(above)
-    _check_finite("--tol", tol, 0.0, strictly=True)
-    _check_finite("--grid", grid, 0.0, strictly=True)
+        check_names(above)
+    check_finite("--tol", tol, 0.0, strictly=True)
+    check_finite("--grid", grid, 0.0, strictly=True)
     with Progress(console=err, transient=True) as bar:
         floors = None
         if above is not None:
@@ -250,15 +173,15 @@ def maxpush(
                               grid_kgms=grid, progress=lambda _: bar.advance(task),
                               floors_kgms=floors)
     if as_json:
-        _emit_json(results)
+        emit_json(results)
         return
-    table = Table("direction [deg]", "max ΔP [kg m/s]", "ΔP/M [m/s]", "robust ΔP", "islands",
-                  "trials", "fails above by", title=f"{strategy} on {variant}")
+    table = Table("direction [deg]", "max ΔP [kg m/s]", "ΔP/M [m/s]", "robust ΔP [kg m/s]",
+                  "islands [kg m/s]", "trials", "fails above by", title=f"{strategy} on {variant}")
     for r in results:
         table.add_row(f"{r['direction_deg']:g}", f"{r['max_impulse_kgms']:.1f}",
                       f"{r['max_impulse_per_mass_mps']:.3f}", f"{r['robust_max_impulse_kgms']:.1f}",
                       str(r["islands_kgms"] or "-"), str(r["trials"]), str(r["failure_reason_above"]))
-    Console().print(table)
+    print_table(table)
 
 
 @app.command()
@@ -273,14 +196,14 @@ def limits(
     """LIPM capturability bound on the recoverable impulse with 0, 1, 2 or N steps, per direction."""
     from pushlab.search.limits import limits as run_limits
 
-    dirs = _parse_directions(directions)
-    _check_names(variant=variant)
-    _check_finite("--duration", duration, 0.0, strictly=True)
-    _check_finite("--latency", latency, 0.0)
+    dirs = parse_directions(directions)
+    check_names(variant=variant)
+    check_finite("--duration", duration, 0.0, strictly=True)
+    check_finite("--latency", latency, 0.0)
     n_steps = _parse_steps(steps)
     results = run_limits(dirs, variant=variant, duration_s=duration, latency_s=latency, steps=n_steps)
     if as_json:
-        _emit_json(results)
+        emit_json(results)
         return
     table = Table("direction [deg]", "edge [m]", "ΔP bound [kg m/s]", "ΔP/M [m/s]",
                   "instant ΔP [kg m/s]", title=f"LIPM {steps}-step bound, {variant}")
@@ -288,7 +211,7 @@ def limits(
         table.add_row(f"{r['direction_deg']:g}", f"{r['edge_distance_m']:.3f}",
                       f"{r['max_impulse_kgms']:.1f}", f"{r['max_impulse_per_mass_mps']:.3f}",
                       f"{r['instant_impulse_kgms']:.1f}")
-    Console().print(table)
+    print_table(table)
     err.print(results[0]["assumptions"])
 
 
@@ -319,9 +242,9 @@ def sagittal_bound(
         with_hip_limit,
     )
 
-    dirs = _parse_directions(directions)
+    dirs = parse_directions(directions)
     sets = [j.strip() for j in joints.split(",") if j.strip()]
-    _check_names(variant=variant)
+    check_names(variant=variant)
     if not sets:
         raise BadInput(f"--joints: at least one joint set (known: {', '.join(JOINT_SETS)}), got {joints!r}")
     for name in sets:
@@ -335,7 +258,7 @@ def sagittal_bound(
     if nodes < 30 or nodes % 15:
         raise BadInput(f"--nodes: a multiple of 15 from 30 (the 0.2 s push must span whole "
                        f"intervals), got {nodes}")
-    caps = _parse_floats("--hip-max-deg", hip_max_deg) if hip_max_deg.strip() else [None]
+    caps = parse_floats("--hip-max-deg", hip_max_deg) if hip_max_deg.strip() else [None]
     body = sagittal_body(variant)
     for cap in caps:
         if cap is not None:
@@ -361,7 +284,7 @@ def sagittal_bound(
         err.print(f"plot: {plot_bounds(results, plot)}")
     summaries = [{k: v for k, v in r.items() if k != "trajectory"} for r in results]
     if as_json:
-        _emit_json(summaries)
+        emit_json(summaries)
         return
     table = Table("direction [deg]", "joints", "hip limit [deg]", "ΔP bound [kg m/s]", "ΔP/M [m/s]",
                   "peak hip flexion [deg]", title=f"in-place optimal-control bound, {variant}, {reaction}")
@@ -369,7 +292,7 @@ def sagittal_bound(
         table.add_row(f"{r['direction_deg']:g}", r["joints"], f"{r['hip_flex_max_deg']:.0f}",
                       f"{r['max_impulse_kgms']:.2f}", f"{r['max_impulse_per_mass_mps']:.3f}",
                       f"{r['peak_flexion_deg']['hip']:.0f}")
-    Console().print(table)
+    print_table(table)
 
 
 @app.command()
@@ -384,43 +307,42 @@ def campaign(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
     """Run a campaign of trials from a YAML config: journal, Parquet, report, plots, logs."""
-    from pushlab.campaign.config import CampaignError
     from pushlab.campaign.report import direction_label
     from pushlab.campaign.run import run_campaign
+    from pushlab.validate import InputError
 
     try:
         result = run_campaign(config, out, workers=workers, engine=engine,
                               ray_address=ray_address, resume=resume)
-    except CampaignError as e:
+    except InputError as e:
         raise BadInput(str(e)) from None
     if as_json:
-        _emit_json(result.to_dict())
+        emit_json(result.to_dict())
         return
-    table = Table("variant", "strategy", "dir (deg)", "trials", "success", "max ΔP", "ΔP/M",
-                  "min fail ΔP", "errors", title=f"campaign {result.name}",
-                  caption="ΔP: largest recovered / smallest failed impulse (kg m/s); ΔP/M (m/s)")
+    table = Table("variant", "strategy", "dir [deg]", "trials", "success", "max ΔP [kg m/s]",
+                  "ΔP/M [m/s]", "min fail ΔP [kg m/s]", "errors", title=f"campaign {result.name}",
+                  caption="ΔP: largest recovered / smallest failed impulse")
     for r in result.summary:
         table.add_row(r["variant"], r["strategy"], direction_label(r), str(r["trials"]),
-                      f"{r['success_rate']:.0%}", _dash(r["max_recovered_kgms"], "{:g}"),
-                      _dash(r["max_recovered_per_mass_mps"], "{:.3f}"),
-                      _dash(r["min_failed_kgms"], "{:g}"), str(r["errors"]))
-    Console().print(table)
+                      f"{r['success_rate']:.0%}", dash(r["max_recovered_kgms"], "{:g}"),
+                      dash(r["max_recovered_per_mass_mps"], "{:.3f}"),
+                      dash(r["min_failed_kgms"], "{:g}"), str(r["errors"]))
+    print_table(table)
     err.print(f"{result.trials} trials ({result.reused} from the journal), {result.recovered} "
               f"recovered, {result.errors} errors in {result.elapsed_s:.1f} s; report "
               f"{result.report}, {len(result.plots)} plots, {len(result.logs)} log files")
 
 
-def _dash(x: float | None, fmt: str) -> str:
-    return "-" if x is None else fmt.format(x)
-
-
 @app.command()
 def strategies() -> None:
-    """List the balance strategies."""
-    from pushlab.control.registry import STRATEGIES
+    """List the balance strategies: name, what it does and the paper section."""
+    from pushlab.trials.registry import DESCRIPTIONS, STRATEGIES
 
+    table = Table("strategy", "what it does", "paper", title="balance strategies")
     for name in STRATEGIES:
-        typer.echo(name)
+        summary, section = DESCRIPTIONS[name]
+        table.add_row(name, summary, section)
+    print_table(table)
 
 
 @app.command()
@@ -454,14 +376,14 @@ def bench(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
     """Controlled vs raw stepping of the same pushed trial, as a ratio in one run."""
-    from pushlab.sim.bench import bench as run_bench
+    from pushlab.trials.bench import bench as run_bench
 
-    _check_names(strategy)
-    _check_finite("--impulse", impulse, 0.0)
+    check_names(strategy)
+    check_finite("--impulse", impulse, 0.0)
     with err.status("benchmarking"):
         result = run_bench(repeats, impulse, strategy)
     if as_json:
-        _emit_json(result)
+        emit_json(result)
     else:
         for key, value in result.items():
             typer.echo(f"{key}: {value}")
@@ -498,7 +420,7 @@ def rl_train(
         task = bar.add_task("PPO steps", total=cfg.total_timesteps)
         summary = train(cfg, out, progress=lambda n: bar.update(task, completed=n))
     if as_json:
-        _emit_json(summary)
+        emit_json(summary)
         return
     for key, value in summary.items():
         err.print(f"{key}: {value}")
@@ -521,9 +443,9 @@ def rl_eval(
     from pushlab.control.ppo import MLPPolicy
     from pushlab.rl.train import evaluate
 
-    dirs = _parse_directions(directions)
-    imps = _parse_floats("--impulses", impulses, 0.0)
-    _check_finite("--settle", settle, 0.0, strictly=True)
+    dirs = parse_directions(directions)
+    imps = parse_floats("--impulses", impulses, 0.0)
+    check_finite("--settle", settle, 0.0, strictly=True)
     try:
         MLPPolicy.load(policy)
     except (ValueError, KeyError) as e:
@@ -532,15 +454,15 @@ def rl_eval(
         task = bar.add_task("episodes", total=len(dirs) * len(imps))
         result = evaluate(policy, dirs, imps, settle_s=settle, progress=lambda: bar.advance(task))
     if as_json:
-        _emit_json(result)
+        emit_json(result)
         return
     table = Table("direction [deg]", "episodes", "success", "recovered [kg m/s]", "failed [kg m/s]",
-                  "mean return", title=f"policy {policy}")
+                  "mean return [-]", title=f"policy {policy}")
     for r in result["directions"]:
         table.add_row(f"{r['direction_deg']:g}", str(r["episodes"]), f"{r['success_rate']:.0%}",
                       " ".join(f"{i:g}" for i in r["recovered_kgms"]) or "-",
                       " ".join(f"{i:g}" for i in r["failed_kgms"]) or "-", f"{r['mean_return']:.1f}")
-    Console().print(table)
+    print_table(table)
 
 
 @app.command()
@@ -560,20 +482,20 @@ def compare(
     fixed seeded push set."""
     from rich.progress import Progress
 
-    from pushlab.control.registry import make_strategy
     from pushlab.rl.compare import compare as run_compare
     from pushlab.rl.compare import push_set
-    from pushlab.sim.trial import stance_pose
+    from pushlab.trials.registry import make_strategy
+    from pushlab.trials.run import stance_pose
 
     names = [s.strip() for s in strategies.split(",") if s.strip()]
     if not names:
         raise BadInput(f"--strategies must name at least one strategy, got {strategies!r}")
-    dirs = _parse_directions(directions)
-    _check_names(variant=variant)
-    _check_finite("--low", low, 0.0)
-    _check_finite("--high", high, low)
+    dirs = parse_directions(directions)
+    check_names(variant=variant)
+    check_finite("--low", low, 0.0)
+    check_finite("--high", high, low)
     for name in names:
-        _check_names(name)
+        check_names(name)
         try:
             make_strategy(name, stance_pose(variant))
         except ValueError as e:
@@ -584,35 +506,18 @@ def compare(
         rows = run_compare(names, dirs, impulses_kgms=imps, variant=variant, workers=workers,
                            progress=lambda: bar.advance(task))
     if as_json:
-        _emit_json({"push_set_kgms": imps, "seed": seed, "rows": rows})
+        emit_json({"push_set_kgms": imps, "seed": seed, "rows": rows})
         return
-    table = Table("strategy", "dir [deg]", "max ΔP [kg m/s]", "ΔP/M [m/s]", "robust ΔP", "success",
-                  "fails above by", title=f"compare on {variant}",
+    table = Table("strategy", "dir [deg]", "max ΔP [kg m/s]", "ΔP/M [m/s]", "robust ΔP [kg m/s]",
+                  "success", "fails above by", title=f"compare on {variant}",
                   caption=f"success: recovered share of {len(imps)} pushes "
                           f"({', '.join(f'{i:g}' for i in imps)} kg m/s, seed {seed})")
     for r in rows:
         table.add_row(r["strategy"], f"{r['direction_deg']:g}", f"{r['max_impulse_kgms']:.2f}",
                       f"{r['max_impulse_per_mass_mps']:.3f}", f"{r['robust_max_impulse_kgms']:.1f}",
                       f"{r['success_rate']:.0%}", str(r["failure_reason_above"]))
-    Console().print(table)
+    print_table(table)
 
 
-from pushlab import cli_paper  # noqa: E402, F401  (registers its commands on ``app``)
 
 
-def main() -> None:
-    """Console entry point: one-line errors, exit code 2 for bad input."""
-    try:
-        app(standalone_mode=False)
-    except typer.Exit as e:
-        sys.exit(e.exit_code)
-    except typer.Abort:
-        sys.exit(1)
-    except typer.TyperException as e:
-        message = _usage_message(e)
-        if message:
-            sys.stderr.write(f"error: {message}\n")
-        sys.exit(e.exit_code)
-    except FileNotFoundError as e:  # an input the command needs is missing, e.g. a control table
-        sys.stderr.write(f"error: {e}\n")
-        sys.exit(2)

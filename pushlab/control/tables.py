@@ -1,11 +1,8 @@
-"""Where to step, found offline and served online (paper IV-A, V).
-
-Offline: for each sample push, a dense grid over the swing-hip controls c = (θs, θl) is
-simulated and the most robust successful cell is kept: the cell of the largest connected
-successful region that lies deepest inside it (largest distance to any failure). Each
-sample records the CoM velocity v_i measured when the push ends, before the controller
-acts. Online: a thin-plate-spline surface c(v) through the samples (scipy
-``RBFInterpolator``, kernel ``thin_plate_spline``); pushes toward the left are mirrored
+"""Where to step, served online (paper IV-A, V): the control table of the samples found
+offline (:mod:`pushlab.search.steps`). Each sample records the CoM velocity v_i measured
+when the push ends, before the controller acts, and the controls c = (θs, θl). Online: a
+thin-plate-spline surface c(v) through the samples (scipy ``RBFInterpolator``, kernel
+``thin_plate_spline``); pushes toward the left are mirrored
 into the right half-plane by lateral symmetry (joint angles are anatomical on both sides,
 so the controls carry over to the mirrored leg unchanged).
 """
@@ -17,11 +14,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage
 from scipy.interpolate import RBFInterpolator
 
 import pushlab
-from pushlab.search.artifact import load_json, save_json
+from pushlab.artifact import load_json, save_json
 
 TABLE_FORMAT = 2
 
@@ -77,23 +73,3 @@ class ControlTable:
         vx, vy = float(com_vel_xy[0]), float(com_vel_xy[1])
         theta_s, theta_l = self.surface()(np.array([[vx, -abs(vy)]]))[0]
         return float(theta_s), float(theta_l)
-
-
-def robust_cell(success: np.ndarray) -> tuple[tuple[int, int], int] | None:
-    """The most robust cell of a success grid, and the size of its region (None if none).
-
-    Largest 4-connected region of successes; within it, the cell farthest from any
-    failure or the grid border (Euclidean distance transform), ties going to the cell
-    nearest the region's centroid.
-    """
-    labels, n = ndimage.label(success)
-    if n == 0:
-        return None
-    sizes = ndimage.sum(success, labels, index=range(1, n + 1))
-    best = int(np.argmax(sizes)) + 1
-    region = labels == best
-    depth = np.where(region, ndimage.distance_transform_edt(np.pad(region, 1))[1:-1, 1:-1], -1)
-    deepest = np.argwhere(depth == depth.max())
-    centroid = np.argwhere(region).mean(axis=0)
-    cell = deepest[np.argmin(np.linalg.norm(deepest - centroid, axis=1))]
-    return (int(cell[0]), int(cell[1])), int(sizes[best - 1])

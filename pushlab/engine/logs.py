@@ -12,7 +12,7 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from pushlab.sim.trial import TrialResult
+from pushlab.trials.run import TrialResult
 
 
 def log_now(policy: str, record: dict) -> bool:

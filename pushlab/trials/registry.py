@@ -9,13 +9,15 @@ from pathlib import Path
 import numpy as np
 
 from pushlab.control.ankle import AnkleStrategy, StanceController
-from pushlab.control.base import Strategy
 from pushlab.control.crossover_step import CrossoverStrategy
+from pushlab.control.domains import DEFAULT_DOMAINS
 from pushlab.control.hip import HipStrategy
-from pushlab.control.mixed import DEFAULT_DOMAINS, MixedStrategy
+from pushlab.control.mixed import MixedStrategy
 from pushlab.control.passive import PassiveController
 from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE, WEIGHTS_FILE, PPOStrategy
-from pushlab.control.single_step import POLICY_DIR, TABLE_STRATEGIES, double_step, single_step
+from pushlab.control.single_step import POLICY_DIR, double_step, single_step
+from pushlab.control.stepping import TABLE_STRATEGIES
+from pushlab.sim.strategy import Strategy
 
 StrategyFactory = Callable[..., Strategy]
 """Builds a strategy from the stance pose (joint angles, JOINT_NAMES order) and options."""
@@ -28,10 +30,27 @@ STRATEGIES: dict[str, StrategyFactory] = {
     "single-step": single_step,
     "double-step": double_step,
     "crossover": CrossoverStrategy,
-    "mixed": MixedStrategy,
-    "mixed-oracle": lambda q_stance, **options: MixedStrategy(q_stance, mode="oracle", **options),
+    "mixed": lambda q_stance, **options: MixedStrategy(q_stance, make_strategy, **options),
+    "mixed-oracle": lambda q_stance, **options: MixedStrategy(q_stance, make_strategy, mode="oracle",
+                                                              **options),
     "ppo": PPOStrategy,
 }
+
+DESCRIPTIONS: dict[str, tuple[str, str]] = {
+    "none": ("no torques: the body falls (a baseline for the verdict)", "-"),
+    "stance": ("PD hold of the quiescent stance pose, no balance feedback", "IV-A Eq. 3"),
+    "ankle": ("ankle strategy: a CoM virtual force mapped to joint torques", "III-A Eq. 1-2"),
+    "hip": ("hip strategy: ankle strategy with a hip/waist synergy s = 3, two phases", "III-B"),
+    "single-step": ("one step on a pose control graph, controls from a TPS table", "IV-A, IV-B, V"),
+    "double-step": ("single step, then the trailing foot brought beside it (or a catch)",
+                    "IV-B, V"),
+    "crossover": ("sideways step of the unloaded leg around the stance foot (beyond the paper)",
+                  "VII (future work)"),
+    "mixed": ("picks a strategy from the CoM velocity at reaction start (domains)", "V, Fig. 3"),
+    "mixed-oracle": ("mixed, picking by the known push force (labelled oracle)", "V, Fig. 4"),
+    "ppo": ("learned policy (PPO, stable-baselines3) on joint-target offsets", "beyond the paper"),
+}
+"""Per strategy: a one-line description and the paper section it implements."""
 
 
 def strategy_factory(name: str) -> StrategyFactory:

@@ -1,4 +1,4 @@
-"""Controller overhead, measured as a ratio in one run (DESIGN.md "How we test").
+"""Controller overhead, measured as a ratio in one run (docs/design.md "How we test").
 
 The same controlled pushed trial (the stance strategy by default) is stepped twice: once
 through the full trial loop (push, controller, recording), and once as raw ``mj_step``
@@ -16,7 +16,8 @@ import numpy as np
 from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec
-from pushlab.sim.trial import TrialSpec, settled_state, simulate
+from pushlab.trials.run import run_episode, settled_state
+from pushlab.trials.spec import TrialSpec
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -49,7 +50,7 @@ def bench(repeats: int = 3, impulse_kgms: float = 5.0, strategy: str = "stance")
     controlled, raw = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        ep, _ = simulate(spec)
+        ep, _ = run_episode(spec)
         controlled.append(time.perf_counter() - t0)
         dt_raw, qpos_end = _replay(spec, ep.ctrl[:-1], ep.push_wrench[:-1])
         raw.append(dt_raw * ep.n_steps / (ep.n_steps - 1))

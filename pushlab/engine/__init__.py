@@ -1,0 +1,1 @@
+"""The parallel map that searches and campaigns share: executors and trial logs."""

@@ -1,0 +1,79 @@
+"""The physics loop of one trial: push, strategy torques, record (the push protocol of
+docs/design.md).
+
+The loop per physics step is: apply the push, ``mj_step1`` (kinematics and collision of
+the current state), the strategy's torques, record, ``mj_step2`` (constraint solve and
+integration), record the solved contacts. It takes any object with the
+:class:`~pushlab.sim.strategy.Strategy` interface and knows no controller by name.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from pushlab.sim import queries as Q
+from pushlab.sim.episode import Episode, ModelInfo, Recorder
+from pushlab.sim.index import ModelIndex
+from pushlab.sim.push import PushSpec, apply_push
+from pushlab.sim.state import SimState
+from pushlab.sim.strategy import Strategy
+
+FALL_TAIL_S = 0.3
+"""How long a trial goes on after a fall is certain (for the recording), then stops."""
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+"""The state vector a trial starts from (``mj_getState``/``mj_setState``)."""
+
+
+def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, push: PushSpec,
+             reaction_s: float, end_s: float, pelvis_z0_m: float, meta: dict) -> Episode:
+    """Run ``strategy`` on ``data`` (a settled, forward-computed state at time 0) under
+    ``push`` until ``end_s``; the strategy is activated at ``reaction_s`` (push end plus
+    latency, paper VI). ``meta`` is stored with the Episode."""
+    ix = ModelIndex.of(model)
+    init_vec = np.zeros(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, init_vec, STATE_SPEC)
+    state = SimState(model, data, ix)
+    strategy.reset(state)
+    dt = model.opt.timestep
+    n_steps = round(end_s / dt)
+    rec = Recorder(model, n_steps)
+    active, unstable, stop_at = False, False, n_steps
+    low_z = 0.70 * pelvis_z0_m
+    bad_qacc = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+    for k in range(n_steps):
+        if k >= stop_at:
+            break
+        t = k * dt
+        force = apply_push(push, model, data, ix, t, dt)
+        mujoco.mj_step1(model, data)
+        state.refresh()
+        if not active and t + 0.5 * dt >= reaction_s:
+            active = True
+            strategy.activate(state)
+            rec.event(t, "reaction_start", {})
+        data.ctrl[:] = strategy.torques(state)
+        for name, payload in strategy.events():
+            rec.event(t, name, payload)
+        rec.state(data, state.com, state.com_vel, force, data.xfrc_applied[ix.thorax_body],
+                  strategy.phase)
+        mujoco.mj_step2(model, data)
+        contacts = Q.ground_contacts(data, ix)
+        rec.contacts(*contacts)
+        state.sense_contacts(contacts[0], contacts[2])
+        if bad_qacc.number > 0:
+            unstable = True
+            break
+        if stop_at == n_steps and _fallen(data, ix, contacts[0], low_z):
+            stop_at = k + round(FALL_TAIL_S / dt)
+    rec.event(push.start_s, "push_start", {"force_n": push.force_n,
+                                           "direction_deg": push.direction_deg})
+    rec.event(push.end_s, "push_end", {})
+    rec.events.sort(key=lambda e: e[0])
+    info = ModelInfo.of(model, ix, pelvis_z0_m)
+    return rec.finish(info, unstable, init_vec, meta)
+
+
+def _fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
+    """A fall is certain: the pelvis is low or something other than a foot is down."""
+    return bool(data.xpos[ix.pelvis_body, 2] < low_z or (ix.geom_foot_side[floor_geoms] < 0).any())

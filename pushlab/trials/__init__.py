@@ -1,0 +1,1 @@
+"""Trial composition: strategy names → strategies → the physics loop → records."""
