@@ -219,16 +219,17 @@ def _boundary_logs(runner: _Runner, ordered: list[PlannedTrial], records: list[d
         runner.bar.advance(task)
 
 
-def run_campaign(config_path: str | Path, out_dir: str | Path, workers: int | None = None,
-                 engine: str = "local", ray_address: str | None = None, resume: bool = False,
-                 show_progress: bool = True) -> CampaignResult:
-    """Run (or, with ``resume``, continue) the campaign of a YAML config into ``out_dir``.
+def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
+                 workers: int | None = None, engine: str = "local", ray_address: str | None = None,
+                 resume: bool = False, show_progress: bool = True) -> CampaignResult:
+    """Run (or, with ``resume``, continue) the campaign of a YAML config (or a validated
+    config) into ``out_dir``.
 
     Raises :class:`CampaignError` for a bad config, engine or output directory before
     anything is written. A trial that raises is recorded with ``failure_reason`` "error".
     """
     t0 = time.perf_counter()
-    config = load_config(config_path)
+    config = config_path if isinstance(config_path, CampaignConfig) else load_config(config_path)
     plan = make_plan(config)
     check_engine(engine, workers)
     out = _prepare(Path(out_dir), config, resume)
