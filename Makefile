@@ -11,7 +11,7 @@ export PYTHONHASHSEED := 0
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt -e '.[dev,train]'
+	$(PY) -m pip install -q -c constraints.txt -e '.[dev,train,onnx]'
 	touch $(STAMP)
 
 setup: $(STAMP)  ## idempotent: reinstalls only when pyproject.toml or constraints.txt change
@@ -30,7 +30,7 @@ bench: $(STAMP)  ## controller overhead as a ratio of raw stepping
 	$(VENV)/bin/pushlab bench
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check pushlab tests
+	$(VENV)/bin/ruff check pushlab tests examples
 
 clean:
 	rm -rf out .pytest_cache .ruff_cache

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pushlab.control.ppo import DEFAULT_POLICY_DIR, MLPPolicy
+from pushlab.control.mlp_policy import MLPPolicy
+from pushlab.control.ppo import DEFAULT_POLICY_DIR
 from pushlab.rl.config import ConfigError, parse_config
 from pushlab.rl.env import PushRecoveryEnv
 from pushlab.sim.push import PushSpec
@@ -76,7 +77,8 @@ def test_shipped_policy_is_safetensors_and_json_and_loads_without_pickle_or_torc
     code = ("import pickle, sys\n"
             "def no(*a, **k): raise AssertionError('pickle used')\n"
             "pickle.load = pickle.loads = pickle.Unpickler = no\n"
-            "from pushlab.control.ppo import MLPPolicy, DEFAULT_POLICY_DIR\n"
+            "from pushlab.control.mlp_policy import MLPPolicy\n"
+            "from pushlab.control.ppo import DEFAULT_POLICY_DIR\n"
             "p = MLPPolicy.load(DEFAULT_POLICY_DIR)\n"
             "assert 'torch' not in sys.modules and 'stable_baselines3' not in sys.modules\n"
             "print(len(p.hidden), p.meta['obs_dim'], p.meta['action_dim'])\n")

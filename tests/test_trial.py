@@ -111,7 +111,8 @@ def test_trial_id_follows_the_contents_of_the_files_a_strategy_reads(tmp_path) -
     """A journal must not reuse a trial whose control table or policy has changed."""
     import shutil
 
-    from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE
+    from pushlab.control.mlp_policy import META_FILE
+    from pushlab.control.ppo import DEFAULT_POLICY_DIR
     from pushlab.control.tables import ControlSample, ControlTable
 
     path = tmp_path / "table.json"

@@ -4,7 +4,9 @@ Schema (every key but ``name``, ``strategies`` and ``pushes`` has a default)::
 
     name: demo                      # campaign name (text)
     variants: [nominal]             # model variants (pushlab/model/params.py VARIANTS)
-    strategies: [stance, ankle]     # balance strategies (pushlab/control/registry.py)
+    strategies: [stance, ankle]     # balance strategies (pushlab/trials/registry.py); an
+                                    # entry {name: ppo, policy: PATH} gives a learned one
+                                    # its policy (directory, .onnx or module:callable)
     pushes:                         # one or more entries, each one of:
       - directions_deg: [0, -90]    #   a cross product of directions [deg] ...
         impulses_kgms: [5, 10, 15]  #   ... and impulses ΔP >= 0 [kg m/s]
@@ -106,9 +108,14 @@ class CampaignConfig:
     seeds: list[int] = field(default_factory=lambda: [0])
     init_noise_rad: float = 0.0
     logging: str = "none"
+    strategy_options: dict[str, dict] = field(default_factory=dict)
+    """Per strategy name, its options (from an entry ``{name: ppo, policy: PATH}``)."""
 
     def to_dict(self) -> dict:
         out = asdict(self)
+        out.pop("strategy_options")
+        out["strategies"] = [{"name": n, **self.strategy_options[n]} if n in self.strategy_options
+                             else n for n in self.strategies]
         out["pushes"] = [{_ENTRY_KEY[type(e)]: asdict(e)} if not isinstance(e, CrossPushes)
                          else asdict(e) for e in self.pushes]
         return out
@@ -165,9 +172,11 @@ def _parse_config(raw: Any) -> CampaignConfig:
     for i, s in enumerate(seeds):
         if isinstance(s, bool) or not isinstance(s, int) or s < 0:
             raise fail(f"seeds[{i}]", f"must be an integer >= 0, got {s!r}")
+    strategies, options = _strategies(raw["strategies"])
     return CampaignConfig(
         name=raw["name"],
-        strategies=names("strategies", raw["strategies"], STRATEGIES),
+        strategies=strategies,
+        strategy_options=options,
         pushes=[_entry(f"pushes[{i}]", e) for i, e in enumerate(nonempty_list("pushes", raw["pushes"]))],
         variants=names("variants", raw.get("variants", ["nominal"]), VARIANTS),
         duration_s=number("duration_s", raw.get("duration_s", 0.2), 0.0, strictly=True),
@@ -177,6 +186,39 @@ def _parse_config(raw: Any) -> CampaignConfig:
         init_noise_rad=number("init_noise_rad", raw.get("init_noise_rad", 0.0), 0.0),
         logging=choice("logging", raw.get("logging", "none"), LOGGING_POLICIES),
     )
+
+
+def _strategies(value: Any) -> tuple[list[str], dict[str, dict]]:
+    """Strategy names, and the options of entries ``{name: S, policy: PATH}``; each name
+    once (a campaign compares strategies; one per policy: run one campaign per policy)."""
+    from pushlab.control.policy import is_entry_point, load_policy
+    from pushlab.trials.registry import POLICY_STRATEGIES
+
+    entries = nonempty_list("strategies", value)
+    out: list[str] = []
+    options: dict[str, dict] = {}
+    for i, entry in enumerate(entries):
+        key = f"strategies[{i}]"
+        if isinstance(entry, dict):
+            raw = mapping(key, entry, ["name", "policy"], ["name"])
+            name = names(key, [raw["name"]], STRATEGIES)[0]
+            if "policy" in raw:
+                if name not in POLICY_STRATEGIES:
+                    raise fail(f"{key}.policy", f"{name!r} runs no policy (those that do: "
+                                                f"{', '.join(POLICY_STRATEGIES)})")
+                ref = str(raw["policy"])
+                try:
+                    load_policy(ref)
+                except ValueError as e:
+                    raise fail(f"{key}.policy", str(e)) from None
+                options[name] = {"policy": ref if is_entry_point(ref) and not Path(ref).exists()
+                                 else str(Path(ref).resolve())}
+        else:
+            name = names(key, [entry], STRATEGIES)[0]
+        if name in out:
+            raise fail(key, f"{name!r} appears twice")
+        out.append(name)
+    return out, options
 
 
 def load_config(path: str | Path) -> CampaignConfig:

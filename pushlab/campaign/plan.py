@@ -56,7 +56,8 @@ def trial_spec(config: CampaignConfig, variant: str, strategy: str, seed: int,
     """The campaign's trial of one push."""
     push = PushSpec(direction_deg, force_n, config.duration_s, kind=config.push_kind)
     return TrialSpec(strategy, push, variant=variant, seed=seed, settle_s=config.settle_s,
-                     init_noise_rad=config.init_noise_rad)
+                     init_noise_rad=config.init_noise_rad,
+                     options=config.strategy_options.get(strategy, {}))
 
 
 def _pushes(entry: CrossPushes | ForceGrid, duration_s: float) -> Iterator[tuple[float, float]]:

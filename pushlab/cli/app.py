@@ -76,6 +76,26 @@ def output_path(param: typer.CallbackParam, path: Path | None) -> Path | None:
     return path
 
 
+def policy_options(strategies: list[str], policy: str | None) -> dict[str, dict]:
+    """Per strategy, the options ``--policy`` gives it: the policy is loaded now, so a file
+    that does not fit the environment exits 2 before any trial runs."""
+    if policy is None:
+        return {}
+    from pushlab.control.policy import is_entry_point, load_policy
+    from pushlab.trials.registry import POLICY_STRATEGIES
+
+    takers = [s for s in strategies if s in POLICY_STRATEGIES]
+    if not takers:
+        raise BadInput(f"--policy: none of {', '.join(strategies)} runs a policy "
+                       f"(those that do: {', '.join(POLICY_STRATEGIES)})")
+    try:
+        load_policy(policy)
+    except ValueError as e:
+        raise BadInput(f"--policy: {e}") from None
+    ref = policy if is_entry_point(policy) and not Path(policy).exists() else str(Path(policy).resolve())
+    return {s: {"policy": ref} for s in takers}
+
+
 def print_table(table: Table) -> None:
     """Print a table on stdout, at least TABLE_WIDTH columns wide."""
     Console(width=max(TABLE_WIDTH, shutil.get_terminal_size((TABLE_WIDTH, 24)).columns)).print(table)
@@ -118,6 +138,8 @@ def check_names(strategy: str | None = None, variant: str | None = None) -> None
 
 
 PAPER_DIRS = "0,-45,-90,-135,180"
+POLICY_HELP = ("Policy for ppo: a policy directory (policy.json + policy.safetensors), an .onnx file "
+               "or module:callable.")
 
 
 def dash(x: float | None, fmt: str) -> str:

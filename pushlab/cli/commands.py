@@ -20,6 +20,7 @@ from rich.table import Table
 
 from pushlab.cli.app import (
     PAPER_DIRS,
+    POLICY_HELP,
     TABLE_WIDTH,
     BadInput,
     app,
@@ -31,6 +32,7 @@ from pushlab.cli.app import (
     output_path,
     parse_directions,
     parse_floats,
+    policy_options,
     print_table,
 )
 
@@ -59,6 +61,7 @@ def trial(
                                               help="Write the trial to this MCAP file.")] = None,
     rrd: Annotated[Path | None, typer.Option(callback=output_path,
                                              help="Write the trial to this rerun .rrd file.")] = None,
+    policy: Annotated[str | None, typer.Option(help=POLICY_HELP)] = None,
 ) -> None:
     """Run one push trial and print its record."""
     from pushlab.sim.push import PushSpec
@@ -76,8 +79,9 @@ def trial(
     if kind not in ("force", "kick"):
         raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")
     force_n = force if force is not None else impulse / duration
+    options = policy_options([strategy], policy).get(strategy, {})
     spec = TrialSpec(strategy, PushSpec(direction, force_n, duration, kind=kind), variant=variant,
-                     seed=seed, init_noise_rad=noise)
+                     seed=seed, init_noise_rad=noise, options=options)
     with err.status(f"simulating {strategy} push {spec.push.impulse_kgms:g} kg m/s at {direction:g}°"):
         result = run_trial(spec)
     if mcap is not None:
@@ -148,6 +152,7 @@ def maxpush(
     grid: Annotated[float, typer.Option(help="Grid step of the robust check [kg m/s].")] = 5.0,
     above: Annotated[str | None, typer.Option(
         help="Measure above this strategy's robust max per direction (as `domains` does).")] = None,
+    policy: Annotated[str | None, typer.Option(help=POLICY_HELP)] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
 ) -> None:
     """Largest recovered impulse per direction (bisection) and its robust form (grid)."""
@@ -161,6 +166,7 @@ def maxpush(
         check_names(above)
     check_finite("--tol", tol, 0.0, strictly=True)
     check_finite("--grid", grid, 0.0, strictly=True)
+    options = policy_options([strategy], policy).get(strategy)
     with Progress(console=err, transient=True) as bar:
         floors = None
         if above is not None:
@@ -171,7 +177,7 @@ def maxpush(
         task = bar.add_task(f"maxpush {strategy}", total=len(dirs))
         results = run_maxpush(strategy, dirs, variant=variant, workers=workers, tol_kgms=tol,
                               grid_kgms=grid, progress=lambda _: bar.advance(task),
-                              floors_kgms=floors)
+                              floors_kgms=floors, options=options)
     if as_json:
         emit_json(results)
         return
@@ -440,7 +446,7 @@ def rl_eval(
     """Run an exported policy in the environment on every direction x impulse."""
     from rich.progress import Progress
 
-    from pushlab.control.ppo import MLPPolicy
+    from pushlab.control.mlp_policy import MLPPolicy
     from pushlab.rl.train import evaluate
 
     dirs = parse_directions(directions)
@@ -476,6 +482,7 @@ def compare(
     high: Annotated[float, typer.Option(help="Largest push-set impulse [kg m/s].")] = 45.0,
     variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
+    policy: Annotated[str | None, typer.Option(help=POLICY_HELP)] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the rows as JSON.")] = False,
 ) -> None:
     """Side by side per strategy and direction: max push (search) and success rate on a
@@ -496,15 +503,17 @@ def compare(
     check_finite("--high", high, low)
     for name in names:
         check_names(name)
+    options = policy_options(names, policy)
+    for name in names:
         try:
-            make_strategy(name, stance_pose(variant))
+            make_strategy(name, stance_pose(variant), **options.get(name, {}))
         except ValueError as e:
             raise BadInput(f"strategy {name!r}: {e}") from None
     imps = push_set(pushes, seed, low, high)
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task("compare", total=len(names) * len(dirs) * (1 + len(imps)))
         rows = run_compare(names, dirs, impulses_kgms=imps, variant=variant, workers=workers,
-                           progress=lambda: bar.advance(task))
+                           progress=lambda: bar.advance(task), options=options)
     if as_json:
         emit_json({"push_set_kgms": imps, "seed": seed, "rows": rows})
         return

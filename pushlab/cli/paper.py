@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, TypeVar
 
@@ -15,6 +16,7 @@ from rich.table import Table
 
 from pushlab.cli.app import (
     PAPER_DIRS,
+    POLICY_HELP,
     BadInput,
     app,
     check_names,
@@ -23,6 +25,7 @@ from pushlab.cli.app import (
     err,
     output_path,
     parse_directions,
+    policy_options,
     print_table,
 )
 
@@ -228,15 +231,21 @@ def domains(
 def table1(
     config: Annotated[Path, typer.Option(help="Table I config.")] = Path("configs/table1.yaml"),
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
+    strategy: Annotated[str | None, typer.Option(help="Strategy (default: the config's).")] = None,
+    policy: Annotated[str | None, typer.Option(help=POLICY_HELP)] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the rows as JSON.")] = False,
 ) -> None:
     """The paper's Table I beside this model's max pushes forward, sideways and backward."""
     from pushlab.search.table1 import BOUND_STEPS, PAPER_ROWS, load_table1_config, run_table1, step_label
 
     cfg = _read_config(config, load_table1_config)
+    if strategy is not None:
+        check_names(strategy)
+        cfg = replace(cfg, strategy=strategy)
+    options = policy_options([cfg.strategy], policy).get(cfg.strategy)
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task(f"table1 {cfg.strategy}", total=len(cfg.directions_deg))
-        rows = run_table1(cfg, workers, progress=lambda _: bar.advance(task))
+        rows = run_table1(cfg, workers, progress=lambda _: bar.advance(task), options=options)
     if as_json:
         emit_json(rows)
         return

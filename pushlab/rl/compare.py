@@ -24,22 +24,27 @@ def push_set(n: int, seed: int, low_kgms: float, high_kgms: float) -> list[float
 
 
 def _recovers(strategy: str, direction_deg: float, impulse_kgms: float, variant: str,
-              duration_s: float) -> bool:
+              duration_s: float, options: dict) -> bool:
     push = PushSpec(direction_deg, impulse_kgms / duration_s, duration_s)
-    return bool(run_trial(TrialSpec(strategy, push, variant=variant)).record["recovered"])
+    spec = TrialSpec(strategy, push, variant=variant, options=options)
+    return bool(run_trial(spec).record["recovered"])
 
 
 def compare(strategies: list[str], directions_deg: list[float], *, impulses_kgms: list[float],
             variant: str = "nominal", duration_s: float = 0.2, tol_kgms: float = 1.0,
             grid_kgms: float = 5.0, workers: int | None = None,
-            progress: Callable[[], None] | None = None) -> list[dict]:
+            progress: Callable[[], None] | None = None,
+            options: dict[str, dict] | None = None) -> list[dict]:
     """One row per strategy and direction: the max-push search's fields plus
-    ``success_rate`` over ``impulses_kgms`` and the impulses recovered and failed."""
+    ``success_rate`` over ``impulses_kgms`` and the impulses recovered and failed;
+    ``options`` are per-strategy options (e.g. ``{"ppo": {"policy": PATH}}``)."""
+    options = options or {}
     search = {"variant": variant, "duration_s": duration_s, "tol_kgms": tol_kgms,
               "grid_kgms": grid_kgms}
-    jobs: dict[tuple, tuple] = {(s, d, None): (maxpush_direction, (s, d), search)
+    jobs: dict[tuple, tuple] = {(s, d, None): (maxpush_direction, (s, d),
+                                                {**search, "options": options.get(s)})
                                 for s in strategies for d in directions_deg}
-    jobs.update({(s, d, i): (_recovers, (s, d, i, variant, duration_s), {})
+    jobs.update({(s, d, i): (_recovers, (s, d, i, variant, duration_s, options.get(s, {})), {})
                  for s in strategies for d in directions_deg for i in impulses_kgms})
     with make_executor("local", min(workers or os.cpu_count() or 1, len(jobs))) as pool:
         futures = {}

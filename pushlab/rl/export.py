@@ -12,7 +12,7 @@ from safetensors.numpy import save_file
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from pushlab.control.ppo import META_FILE, POLICY_FORMAT, WEIGHTS_FILE
+from pushlab.control.mlp_policy import META_FILE, POLICY_FORMAT, WEIGHTS_FILE
 
 
 def export_policy(model: PPO, vec_normalize: VecNormalize | None, out_dir: Path,

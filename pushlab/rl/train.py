@@ -195,7 +195,7 @@ def evaluate(policy_dir: Path, directions_deg: list[float], impulses_kgms: list[
              settle_s: float = 5.0, progress: Callable[[], None] | None = None) -> dict:
     """Run an exported policy in the environment on every direction x impulse (push at
     0.2 s); per direction: success rate, recovered and failed impulses, mean return."""
-    from pushlab.control.ppo import MLPPolicy
+    from pushlab.control.mlp_policy import MLPPolicy
 
     policy = MLPPolicy.load(policy_dir)
     env_cfg = replace(EnvConfig(), variant=policy.meta["variant"],

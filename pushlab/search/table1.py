@@ -56,11 +56,14 @@ def step_label(steps: int | None) -> str:
     return "N" if steps is None else str(steps)
 
 
-def run_table1(config: Table1Config, workers: int | None = None, progress=None) -> list[dict]:
-    """One row per named direction: the measured max push and its bound fractions."""
+def run_table1(config: Table1Config, workers: int | None = None, progress=None,
+               options: dict | None = None) -> list[dict]:
+    """One row per named direction: the measured max push and its bound fractions;
+    ``options`` are the strategy's (e.g. a policy)."""
     names = list(config.directions_deg)
     found = maxpush(config.strategy, [config.directions_deg[n] for n in names], variant=config.variant,
-                    workers=workers, tol_kgms=config.tol_kgms, grid_kgms=config.grid_kgms, progress=progress)
+                    workers=workers, tol_kgms=config.tol_kgms, grid_kgms=config.grid_kgms, progress=progress,
+                    options=options)
     rows = []
     for name, r in zip(names, found, strict=True):
         bounds = {step_label(s): lipm_bound(r["direction_deg"], variant=config.variant,

@@ -14,7 +14,8 @@ from pushlab.control.domains import DEFAULT_DOMAINS
 from pushlab.control.hip import HipStrategy
 from pushlab.control.mixed import MixedStrategy
 from pushlab.control.passive import PassiveController
-from pushlab.control.ppo import DEFAULT_POLICY_DIR, META_FILE, WEIGHTS_FILE, PPOStrategy
+from pushlab.control.policy import policy_files
+from pushlab.control.ppo import DEFAULT_POLICY_DIR, PPOStrategy
 from pushlab.control.single_step import POLICY_DIR, double_step, single_step
 from pushlab.control.stepping import TABLE_STRATEGIES
 from pushlab.sim.strategy import Strategy
@@ -51,6 +52,9 @@ DESCRIPTIONS: dict[str, tuple[str, str]] = {
     "ppo": ("learned policy (PPO, stable-baselines3) on joint-target offsets", "beyond the paper"),
 }
 """Per strategy: a one-line description and the paper section it implements."""
+POLICY_STRATEGIES = ("ppo",)
+"""Strategies that run a learned policy and take ``policy=`` (a policy directory, an ONNX
+file or ``module:callable``, :func:`pushlab.control.policy.load_policy`)."""
 
 
 def strategy_factory(name: str) -> StrategyFactory:
@@ -80,8 +84,7 @@ def _mixed(options: dict) -> list[Path]:
 
 
 def _ppo(options: dict) -> list[Path]:
-    directory = Path(str(options.get("policy", DEFAULT_POLICY_DIR)))
-    return [directory / META_FILE, directory / WEIGHTS_FILE]
+    return policy_files(options.get("policy", DEFAULT_POLICY_DIR))
 
 
 ARTIFACTS: dict[str, Callable[[dict], list[Path]]] = {
