@@ -435,6 +435,27 @@ def rl_train(
 EVAL_IMPULSES = "10,15,20,25,30,35,40"
 
 
+@rl_app.command("export-onnx")
+def rl_export_onnx(
+    policy: Annotated[Path, typer.Argument(help="A policy directory (policy.json + policy.safetensors).")],
+    out: Annotated[Path, typer.Argument(callback=output_path, help="The .onnx file to write.")],
+) -> None:
+    """Write a safetensors MLP policy as ONNX (raw observation in, action in [-1, 1] out)."""
+    from pushlab.control.mlp_policy import MLPPolicy
+
+    if out.suffix != ".onnx":
+        raise BadInput(f"OUT must end in .onnx, got {str(out)!r}")
+    try:
+        MLPPolicy.load(policy)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    try:
+        from pushlab.rl.onnx_export import export_onnx
+    except ImportError:
+        raise BadInput("export-onnx needs onnx: pip install 'pushlab[onnx]'") from None
+    err.print(f"wrote {export_onnx(policy, out)}")
+
+
 @rl_app.command("eval")
 def rl_eval(
     policy: Annotated[Path, typer.Option(help="An exported policy directory (e.g. policies/ppo).")],
