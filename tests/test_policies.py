@@ -96,3 +96,30 @@ def test_a_campaign_gives_a_learned_strategy_its_policy(tmp_path: Path) -> None:
     with pytest.raises(CampaignError, match="appears twice"):
         parse_config({"name": "x", "strategies": ["ppo", {"name": "ppo", "policy": str(onnx_path)}],
                       "pushes": pushes})
+
+
+def test_a_zero_residual_is_the_mixed_controller_bit_for_bit() -> None:
+    from pushlab.control.policy import CallablePolicy
+    from pushlab.control.residual import RESIDUAL_OBS_DIM, ResidualStrategy
+    from pushlab.sim.push import PushSpec
+    from pushlab.trials.registry import make_strategy
+    from pushlab.trials.run import run_episode, stance_pose
+    from pushlab.trials.spec import TrialSpec
+
+    seen: list[int] = []
+
+    def zero(obs: np.ndarray) -> np.ndarray:
+        seen.append(len(obs))
+        return np.zeros(N_JOINTS)
+
+    spec = TrialSpec("mixed", PushSpec(-90.0, 300.0, 0.2), settle_s=1.0)
+    residual = ResidualStrategy(stance_pose("nominal"), make_strategy, CallablePolicy(zero))
+    with_zero, _ = run_episode(spec, residual)
+    mixed, _ = run_episode(spec)
+    assert seen and set(seen) == {RESIDUAL_OBS_DIM} and residual.picked is not None
+    for name in ("qpos", "qvel", "ctrl"):
+        assert np.array_equal(getattr(with_zero, name), getattr(mixed, name)), name
+    pushed = ResidualStrategy(stance_pose("nominal"), make_strategy,
+                              CallablePolicy(lambda obs: np.full(N_JOINTS, 0.5)))
+    changed, _ = run_episode(spec, pushed)
+    assert not np.array_equal(changed.ctrl, mixed.ctrl)

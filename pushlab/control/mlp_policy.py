@@ -41,8 +41,9 @@ class MLPPolicy:
     meta: dict
 
     @classmethod
-    def load(cls, directory: str | Path) -> MLPPolicy:
-        """Read a policy directory (module doc); ``ValueError`` if it is not one."""
+    def load(cls, directory: str | Path, obs_dim: int = OBS_DIM) -> MLPPolicy:
+        """Read a policy directory (module doc) of observations of ``obs_dim`` values;
+        ``ValueError`` if it is not one."""
         directory = Path(directory)
         meta_path, weights_path = directory / META_FILE, directory / WEIGHTS_FILE
         if not (meta_path.is_file() and weights_path.is_file()):
@@ -53,8 +54,8 @@ class MLPPolicy:
         t = load_file(str(weights_path))
         arch = meta["architecture"]
         hidden = [(t[f"pi.{i}.weight"], t[f"pi.{i}.bias"]) for i in range(len(arch["hidden"]))]
-        if meta["obs_dim"] != OBS_DIM or hidden[0][0].shape[1] != OBS_DIM:
-            raise ValueError(f"{directory}: observation size {meta['obs_dim']}, this pushlab uses {OBS_DIM}")
+        if meta["obs_dim"] != obs_dim or hidden[0][0].shape[1] != obs_dim:
+            raise ValueError(f"{directory}: observation size {meta['obs_dim']}, expected {obs_dim}")
         return cls(hidden, (t["action.weight"], t["action.bias"]), arch["activation"],
                    t["obs_mean"], t["obs_var"], float(meta["obs_epsilon"]), float(meta["clip_obs"]),
                    float(meta["action_scale_rad"]), float(meta["control_dt_s"]), meta)

@@ -56,8 +56,8 @@ class OnnxPolicy:
     action_scale_rad: float
 
     @classmethod
-    def load(cls, path: str | Path) -> OnnxPolicy:
-        """Load and check the graph's one input (OBS_DIM) and first output (N_JOINTS);
+    def load(cls, path: str | Path, obs_dim: int = OBS_DIM) -> OnnxPolicy:
+        """Load and check the graph's one input (``obs_dim``) and first output (N_JOINTS);
         ``ValueError`` naming the file and the shape otherwise."""
         try:
             import onnxruntime
@@ -68,9 +68,9 @@ class OnnxPolicy:
         except Exception as e:
             raise ValueError(f"{path}: not a loadable ONNX model ({type(e).__name__})") from None
         inputs, outputs = session.get_inputs(), session.get_outputs()
-        if len(inputs) != 1 or _last_dim(inputs[0].shape) != OBS_DIM:
+        if len(inputs) != 1 or _last_dim(inputs[0].shape) != obs_dim:
             raise ValueError(f"{path}: input shape {[i.shape for i in inputs]} does not take this "
-                             f"environment's observation of {OBS_DIM} values")
+                             f"environment's observation of {obs_dim} values")
         if _last_dim(outputs[0].shape) != N_JOINTS:
             raise ValueError(f"{path}: output shape {outputs[0].shape} is not an action of "
                              f"{N_JOINTS} joint offsets")
@@ -109,9 +109,10 @@ def is_entry_point(ref: str) -> bool:
     return bool(sep) and name.isidentifier() and all(p.isidentifier() for p in module.split("."))
 
 
-def load_policy(ref: str | Path) -> Policy:
+def load_policy(ref: str | Path, obs_dim: int = OBS_DIM) -> Policy:
     """The policy ``ref`` names: a policy directory (``policy.json`` + ``policy.safetensors``),
-    an ``.onnx`` file, or ``module:callable``; ``ValueError`` naming it otherwise."""
+    an ``.onnx`` file, or ``module:callable``, for observations of ``obs_dim`` values;
+    ``ValueError`` naming it otherwise."""
     text = str(ref)
     if is_entry_point(text) and not Path(text).exists():
         module, _, name = text.partition(":")
@@ -132,8 +133,8 @@ def load_policy(ref: str | Path) -> Policy:
     if path.suffix == ".onnx":
         if not path.is_file():
             raise ValueError(f"no ONNX policy at {path}")
-        return OnnxPolicy.load(path)
-    return MLPPolicy.load(path)
+        return OnnxPolicy.load(path, obs_dim)
+    return MLPPolicy.load(path, obs_dim)
 
 
 def policy_files(ref: str | Path) -> list[Path]:

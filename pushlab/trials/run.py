@@ -72,12 +72,14 @@ def _perturb(spec: TrialSpec, data: mujoco.MjData, ix: ModelIndex) -> None:
         data.qpos[ix.qpos_adr] += rng.normal(0.0, spec.init_noise_rad, len(ix.qpos_adr))
 
 
-def run_episode(spec: TrialSpec) -> tuple[Episode, Strategy]:
-    """Simulate one trial; its Episode and the strategy that ran it."""
+def run_episode(spec: TrialSpec, strategy: Strategy | None = None) -> tuple[Episode, Strategy]:
+    """Simulate one trial; its Episode and the strategy that ran it (by default the one the
+    spec names; a given ``strategy`` object runs instead, for strategies not registered)."""
     model, data = settled_data(spec.variant)
     _perturb(spec, data, ModelIndex.of(model))
     mujoco.mj_forward(model, data)
-    strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
+    if strategy is None:
+        strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
     if hasattr(strategy, "observe_push"):  # oracle strategies only (pushlab.control.mixed)
         strategy.observe_push(spec.push)
     episode = simulate(model, data, strategy, spec.push, spec.reaction_s, spec.end_s,
