@@ -137,3 +137,34 @@ def test_cli_compare_refuses_an_unregistered_strategy_in_one_line() -> None:
     assert out.returncode == 2 and out.stdout == ""
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "walking" in lines[0] and "Traceback" not in out.stderr
+
+
+def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path: Path) -> None:
+    """Stopped after its first checkpoint, a run resumes there and ends at its budget, with
+    both segments on record; a folder without a run is refused."""
+    from pushlab.rl.train import RUNS_FILE, NoRunError, latest_checkpoint, train
+
+    cfg = parse_config({**TINY, "total_timesteps": 256, "checkpoint_freq_timesteps": 64})
+    out = tmp_path / "run"
+
+    def stop_after_first_checkpoint(steps: int) -> None:
+        if steps > 128:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, out, progress=stop_after_first_checkpoint)
+    _, _, saved = latest_checkpoint(out)
+    assert 64 <= saved <= 128
+    summary = train(cfg, out, resume=True)
+    assert summary["timesteps"] == 256 and summary["segments"] == 2
+    segments = json.loads((out / RUNS_FILE).read_text())
+    assert segments[1]["start_timesteps"] == saved and segments[1]["end_timesteps"] == 256
+    assert Path(summary["learning_curve"]).is_file()
+    with pytest.raises(NoRunError, match="holds no"):
+        latest_checkpoint(tmp_path / "empty")
+
+
+def test_cli_resume_of_a_folder_without_a_run_exits_2(tmp_path: Path) -> None:
+    (tmp_path / "nothing").mkdir()
+    out = _run("rl", "train", "--resume", "--out", str(tmp_path / "nothing"))
+    assert out.returncode == 2 and out.stderr.strip().count("\n") == 0 and "holds no" in out.stderr

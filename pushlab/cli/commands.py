@@ -400,31 +400,47 @@ rl_app = typer.Typer(no_args_is_help=True, rich_markup_mode="markdown",
 app.add_typer(rl_app, name="rl")
 
 
+TRAIN_OUT = Path("out/ppo")
+
+
 @rl_app.command("train")
 def rl_train(
-    config: Annotated[Path, typer.Option(help="Training config YAML (schema: pushlab/rl/config.py).")],
+    config: Annotated[Path | None, typer.Option(
+        help="Training config YAML (schema: pushlab/rl/config.py); with --resume, the run's own.")] = None,
     out: Annotated[Path, typer.Option(callback=output_path,
-                                      help="Output directory (must be empty or new).")] = Path("out/ppo"),
+                                      help="Output directory (new or empty unless --resume).")] = TRAIN_OUT,
+    resume: Annotated[bool, typer.Option(help="Continue the run checkpointed in --out.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
-    """Train the PPO push-recovery policy: logs, checkpoints, best policy, learning curve."""
+    """Train the PPO push-recovery policy: logs, checkpoints, best policy, learning curve;
+    `--resume` continues an interrupted run from its newest checkpoint."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from pushlab.rl.config import ConfigError, load_config
+    from pushlab.rl.train import NoRunError, latest_checkpoint, train
 
+    if resume:
+        try:
+            latest_checkpoint(out)
+        except NoRunError as e:
+            raise BadInput(str(e)) from None
+        if config is not None:
+            raise BadInput("--config: a resumed run keeps its own config (OUT/config.yaml)")
+        config = out / "config.yaml"
+    elif config is None:
+        raise BadInput("--config is required (or --resume OUT)")
     try:
         cfg = load_config(config)
     except ConfigError as e:
         raise BadInput(str(e)) from None
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise BadInput(f"--out must be a new or empty directory, got {str(out)!r}")
-    from pushlab.rl.train import train
+    if not resume and out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise BadInput(f"--out must be a new or empty directory, got {str(out)!r} (or --resume)")
 
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:,}/{task.total:,}"),
                TimeElapsedColumn(), TimeRemainingColumn())
     with Progress(*columns, console=err, transient=True) as bar:
         task = bar.add_task("PPO steps", total=cfg.total_timesteps)
-        summary = train(cfg, out, progress=lambda n: bar.update(task, completed=n))
+        summary = train(cfg, out, progress=lambda n: bar.update(task, completed=n), resume=resume)
     if as_json:
         emit_json(summary)
         return

@@ -4,7 +4,12 @@
 DummyVecEnv, VecNormalize, an impulse curriculum), with an EvalCallback on a fixed push set
 whose every new best is exported (:mod:`pushlab.rl.export`) to ``OUT/policy``, checkpoints
 in ``OUT/checkpoints``, SB3's CSV log in ``OUT/logs/progress.csv``, per-episode Monitor
-CSVs in ``OUT/monitor`` and the learning curve ``OUT/learning_curve.png``.
+CSVs in ``OUT/monitor`` and the learning curve ``OUT/learning_curve.png``. A run killed
+or interrupted resumes from its newest checkpoint (model and VecNormalize statistics,
+``resume=True``): each segment logs beside the earlier ones (``OUT/runs.json`` lists them
+with their wall time), the curriculum follows the global step count and the best
+evaluation so far is kept. A resumed run is not bit-identical to an uninterrupted one (the
+environments restart their episodes and random streams at the checkpoint).
 :func:`evaluate` runs an exported policy in the environment on a fixed push set.
 """
 
@@ -38,12 +43,45 @@ def make_env(cfg: EnvConfig, *, impulse_range_kgms: tuple[float, float],
                            push_set=push_set)
 
 
-def _monitored(cfg: TrainConfig, index: int, monitor_dir: Path):
+RUNS_FILE = "runs.json"
+
+
+class NoRunError(ValueError):
+    """``resume`` of a folder that holds no checkpointed run."""
+
+
+def _monitored(cfg: TrainConfig, index: int, monitor_dir: Path, segment: int = 0):
     from stable_baselines3.common.monitor import Monitor
 
     c = cfg.curriculum
     env = make_env(cfg.env, impulse_range_kgms=(c.impulse_min_kgms, c.impulse_max_start_kgms))
-    return Monitor(env, str(monitor_dir / str(index)), info_keywords=("recovered",))
+    return Monitor(env, str(monitor_dir / f"{segment}-{index}"), info_keywords=("recovered",))
+
+
+def latest_checkpoint(out: Path) -> tuple[Path, Path, int]:
+    """The newest checkpoint of a run in ``out``: model zip, VecNormalize file, timesteps;
+    :class:`NoRunError` naming the folder when there is none."""
+    found = []
+    for zip_path in (out / "checkpoints").glob("ppo_*_steps.zip"):
+        steps = int(zip_path.stem.split("_")[-2])
+        stats = out / "checkpoints" / f"ppo_vecnormalize_{steps}_steps.pkl"
+        if stats.is_file():
+            found.append((steps, zip_path, stats))
+    if not (out / "config.yaml").is_file() or not found:
+        raise NoRunError(f"--resume: {str(out)!r} holds no checkpointed training run")
+    steps, zip_path, stats = max(found)
+    return zip_path, stats, steps
+
+
+def _segments(out: Path) -> list[dict]:
+    path = out / RUNS_FILE
+    return json.loads(path.read_text()) if path.is_file() else []
+
+
+def _save_segments(out: Path, segments: list[dict]) -> None:
+    tmp = out / f".{RUNS_FILE}.tmp"
+    tmp.write_text(json.dumps(segments, indent=2) + "\n")
+    tmp.replace(out / RUNS_FILE)
 
 
 def curriculum_max_kgms(cfg: TrainConfig, timesteps: int) -> float:
@@ -53,8 +91,10 @@ def curriculum_max_kgms(cfg: TrainConfig, timesteps: int) -> float:
     return c.impulse_max_start_kgms + frac * (c.impulse_max_end_kgms - c.impulse_max_start_kgms)
 
 
-def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = None) -> dict:
-    """Train PPO as ``cfg`` says into ``out`` (module doc); returns a summary."""
+def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = None,
+          resume: bool = False) -> dict:
+    """Train PPO as ``cfg`` says into ``out`` (module doc), or with ``resume`` continue the
+    run checkpointed there; returns a summary."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import (
@@ -71,15 +111,22 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
 
     torch.set_num_threads(cfg.torch_threads)
     out = Path(out)
+    checkpoint = latest_checkpoint(out) if resume else None
+    segments = _segments(out) if resume else []
+    segment = len(segments)
     for sub in ("monitor", "logs", "checkpoints", "eval"):
         (out / sub).mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
-    fns = [partial(_monitored, cfg, i, out / "monitor") for i in range(cfg.n_envs)]
+    if not resume:
+        (out / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+    fns = [partial(_monitored, cfg, i, out / "monitor", segment) for i in range(cfg.n_envs)]
     venv = (SubprocVecEnv(fns, start_method="forkserver") if cfg.vec_env == "subproc"
             else DummyVecEnv(fns))
     n = cfg.normalize
-    venv = VecNormalize(venv, norm_obs=n.norm_obs, norm_reward=n.norm_reward, clip_obs=n.clip_obs,
-                        gamma=cfg.ppo.gamma)
+    if checkpoint is not None:
+        venv = VecNormalize.load(str(checkpoint[1]), venv)
+    else:
+        venv = VecNormalize(venv, norm_obs=n.norm_obs, norm_reward=n.norm_reward, clip_obs=n.clip_obs,
+                            gamma=cfg.ppo.gamma)
     push_set = cfg.eval.push_set
     eval_env = VecNormalize(
         DummyVecEnv([lambda: Monitor(make_env(cfg.env, impulse_range_kgms=(0.0, 0.0),
@@ -87,11 +134,15 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
         norm_obs=n.norm_obs, norm_reward=False, clip_obs=n.clip_obs, training=False)
     activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[cfg.policy.activation]
     arch = list(cfg.policy.net_arch)
-    model = PPO("MlpPolicy", venv, seed=cfg.seed, device="cpu", verbose=0,
-                policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "activation_fn": activation,
-                               "log_std_init": cfg.policy.log_std_init},
-                **cfg.ppo.__dict__)
-    model.set_logger(configure(str(out / "logs"), ["csv"]))
+    if checkpoint is not None:
+        model = PPO.load(str(checkpoint[0]), env=venv, device="cpu")
+    else:
+        model = PPO("MlpPolicy", venv, seed=cfg.seed, device="cpu", verbose=0,
+                    policy_kwargs={"net_arch": {"pi": arch, "vf": arch}, "activation_fn": activation,
+                                   "log_std_init": cfg.policy.log_std_init},
+                    **cfg.ppo.__dict__)
+    logs = out / "logs" if segment == 0 else out / "logs" / f"segment{segment}"
+    model.set_logger(configure(str(logs), ["csv"]))
     env_dict = cfg.env.__dict__
     meta = {"seed": cfg.seed, "config_total_timesteps": cfg.total_timesteps}
 
@@ -106,6 +157,22 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
                 progress(self.num_timesteps)
             return True
 
+    start_steps = int(model.num_timesteps)
+    segments.append({"segment": segment, "start_timesteps": start_steps,
+                     "end_timesteps": start_steps, "wall_time_s": 0.0})
+    t0 = time.perf_counter()
+
+    class RunLog(BaseCallback):
+        """Keeps ``runs.json``'s last segment current, so a killed run still counts."""
+
+        def _on_rollout_end(self) -> None:
+            segments[-1].update(end_timesteps=int(self.num_timesteps),
+                                wall_time_s=round(time.perf_counter() - t0, 1))
+            _save_segments(out, segments)
+
+        def _on_step(self) -> bool:
+            return True
+
     class ExportBest(BaseCallback):
         def _on_step(self) -> bool:
             export_policy(self.model, self.model.get_vec_normalize_env(), out / "policy", env_dict,
@@ -113,25 +180,35 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
             return True
 
     per_env = lambda steps: max(1, steps // cfg.n_envs)  # noqa: E731
+    evaluation = EvalCallback(
+        eval_env, n_eval_episodes=len(push_set), eval_freq=per_env(cfg.eval.freq_timesteps),
+        log_path=str(out / "eval" if segment == 0 else out / "eval" / f"segment{segment}"),
+        best_model_save_path=str(out / "best"), deterministic=True,
+        callback_on_new_best=ExportBest(), verbose=0)
+    best = out / "policy" / "policy.json"
+    if resume and best.is_file():
+        evaluation.best_mean_reward = float(json.loads(best.read_text()).get("best_mean_reward", -np.inf))
     callbacks = CallbackList([
-        Curriculum(),
+        Curriculum(), RunLog(),
         CheckpointCallback(per_env(cfg.checkpoint_freq_timesteps), str(out / "checkpoints"),
                            name_prefix="ppo", save_vecnormalize=True),
-        EvalCallback(eval_env, n_eval_episodes=len(push_set), eval_freq=per_env(cfg.eval.freq_timesteps),
-                     log_path=str(out / "eval"), best_model_save_path=str(out / "best"),
-                     deterministic=True, callback_on_new_best=ExportBest(), verbose=0),
+        evaluation,
     ])
-    t0 = time.perf_counter()
-    model.learn(cfg.total_timesteps, callback=callbacks)
+    model.learn(max(0, cfg.total_timesteps - start_steps), callback=callbacks,
+                reset_num_timesteps=not resume)
     wall_s = time.perf_counter() - t0
+    segments[-1].update(end_timesteps=int(model.num_timesteps), wall_time_s=round(wall_s, 1))
+    _save_segments(out, segments)
     model.save(out / "final_model")
     venv.save(str(out / "final_vecnormalize.pkl"))
     export_policy(model, venv, out / "final_policy", env_dict, meta)
     if not (out / "policy").is_dir():
         export_policy(model, venv, out / "policy", env_dict, meta)
     venv.close()
-    summary = {"out": str(out), "timesteps": int(model.num_timesteps), "wall_time_s": round(wall_s, 1),
-               "steps_per_s": round(model.num_timesteps / wall_s, 1),
+    total_wall_s = sum(seg["wall_time_s"] for seg in segments)
+    summary = {"out": str(out), "timesteps": int(model.num_timesteps),
+               "wall_time_s": round(total_wall_s, 1), "segments": len(segments),
+               "steps_per_s": round((model.num_timesteps - start_steps) / max(wall_s, 1e-9), 1),
                "policy": str(out / "policy"), "learning_curve": str(learning_curve(out))}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
@@ -141,9 +218,16 @@ def _monitor_rows(out: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(approximate global timestep, return, recovered) of every training episode."""
     import pandas as pd
 
-    files = sorted((out / "monitor").glob("*.monitor.csv"))
-    frames = [pd.read_csv(f, skiprows=1) for f in files]
-    frames = [f.assign(step=f["l"].cumsum() * len(files)) for f in frames if len(f)]
+    starts = {seg["segment"]: seg["start_timesteps"] for seg in _segments(out)}
+    by_segment: dict[int, list[Path]] = {}
+    for f in sorted((out / "monitor").glob("*.monitor.csv")):
+        by_segment.setdefault(int(f.name.split("-")[0]) if "-" in f.name else 0, []).append(f)
+    frames = []
+    for segment, files in by_segment.items():
+        for f in files:
+            df = pd.read_csv(f, skiprows=1)
+            if len(df):
+                frames.append(df.assign(step=starts.get(segment, 0) + df["l"].cumsum() * len(files)))
     if not frames:
         return np.zeros(0), np.zeros(0), np.zeros(0)
     df = pd.concat(frames).sort_values("step")
@@ -165,17 +249,21 @@ def learning_curve(out: Path, path: Path | None = None) -> Path:
         kernel = np.ones(w) / w
         ax_r.plot(step[w - 1:], np.convolve(ret, kernel, "valid"), lw=1, label=f"train (mean of {w})")
         ax_s.plot(step[w - 1:], np.convolve(rec, kernel, "valid"), lw=1, label="train (curriculum pushes)")
-    ev = out / "eval" / "evaluations.npz"
-    if ev.is_file():
-        data = np.load(ev)
-        ax_r.plot(data["timesteps"], data["results"].mean(axis=1), "o-", label="eval (fixed push set)")
-        if "successes" in data and data["successes"].size:
-            ax_s.plot(data["timesteps"], data["successes"].mean(axis=1), "o-", label="eval (fixed push set)")
-    log = out / "logs" / "progress.csv"
-    if log.is_file() and log.stat().st_size:
+    evals = [np.load(ev) for ev in sorted((out / "eval").rglob("evaluations.npz"))]
+    if evals:
+        steps = np.concatenate([e["timesteps"] for e in evals])
+        order = np.argsort(steps, kind="stable")
+        returns = np.concatenate([e["results"].mean(axis=1) for e in evals])
+        ax_r.plot(steps[order], returns[order], "o-", label="eval (fixed push set)")
+        if all("successes" in e and e["successes"].size for e in evals):
+            success = np.concatenate([e["successes"].mean(axis=1) for e in evals])
+            ax_s.plot(steps[order], success[order], "o-", label="eval (fixed push set)")
+    logs = [log for log in sorted((out / "logs").rglob("progress.csv")) if log.stat().st_size]
+    if logs:
         import pandas as pd
 
-        rows = pd.read_csv(log).dropna(subset=["curriculum/impulse_max_kgms"])
+        rows = pd.concat([pd.read_csv(log) for log in logs]).dropna(
+            subset=["curriculum/impulse_max_kgms"]).sort_values("time/total_timesteps")
         ax_c = ax_s.twinx()
         ax_c.plot(rows["time/total_timesteps"], rows["curriculum/impulse_max_kgms"], "k--", lw=0.8)
         ax_c.set_ylabel("curriculum max impulse [kg m/s] (dashed)")
