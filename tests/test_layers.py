@@ -4,6 +4,8 @@ controller, and no module imports itself through others (function-level imports 
 
 from __future__ import annotations
 
+import shutil
+import sys
 from pathlib import Path
 
 import grimp
@@ -15,8 +17,8 @@ PACKAGE_DIR = Path(pushlab.__file__).parent
 ROOT = PACKAGE_DIR.parent
 
 
-def _lint(monkeypatch) -> int:
-    monkeypatch.chdir(ROOT)
+def _lint(monkeypatch, root: Path = ROOT) -> int:
+    monkeypatch.chdir(root)
     return lint_imports(config_filename=str(ROOT / "pyproject.toml"), no_cache=True)
 
 
@@ -24,13 +26,17 @@ def test_the_layer_contract_holds(monkeypatch) -> None:
     assert _lint(monkeypatch) == 0
 
 
-def test_the_contract_fails_when_the_physics_layer_imports_a_controller(monkeypatch) -> None:
-    probe = PACKAGE_DIR / "sim" / "_layer_probe.py"
-    probe.write_text("import pushlab.control.ankle  # noqa: F401\n")
-    try:
-        assert _lint(monkeypatch) != 0
-    finally:
-        probe.unlink()
+def test_the_contract_fails_when_the_physics_layer_imports_a_controller(tmp_path, monkeypatch) -> None:
+    """On a copy of the package (the tree under test stays untouched) with a test-only
+    module in ``pushlab/sim`` that imports a controller."""
+    copy = tmp_path / "pushlab"
+    shutil.copytree(PACKAGE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in [m for m in sys.modules if m == "pushlab" or m.startswith("pushlab.")]:
+        monkeypatch.delitem(sys.modules, name)
+    assert _lint(monkeypatch, tmp_path) == 0  # the copy keeps the contract ...
+    (copy / "sim" / "_layer_probe.py").write_text("import pushlab.control.ankle  # noqa: F401\n")
+    assert _lint(monkeypatch, tmp_path) != 0  # ... until the probe breaks it
 
 
 def _cycles(graph: grimp.ImportGraph) -> list[list[str]]:
