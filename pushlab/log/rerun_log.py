@@ -1,47 +1,60 @@
 """A finished trial as a Rerun recording (``.rrd``), logged in bulk with ``send_columns``.
 
-Entities: ``world/bodies/<body>`` (pose over time; its geoms as static children),
-``world/com``, ``world/cop``, ``world/capture_point``, ``world/support_polygon``,
-``world/push``, ``world/floor``; ``metrics/...`` scalars at the physics rate; ``events``.
-3D data is decimated to SPATIAL_RATE_HZ on the ``sim_time`` timeline.
+Entities (docs/recordings.md has the full reference): ``world/bodies/<body>`` (pose over
+time, its geoms as solid static children), ``world/balance/...`` (CoM ground marker, trail
+and plumb line, CoP, capture point, support polygon, ground reaction arrows),
+``world/footsteps/...`` (aims, capture point at touchdown, actual steps), ``world/push``
+(arrow ending at the body surface), ``plots/...`` (one unit per plot), ``phase`` (a state
+track) and ``events`` (with the verdict). 3D data is decimated to SPATIAL_RATE_HZ, plots
+are at the physics rate, on the ``sim_time`` timeline. The verdict is in the recording's
+name and its ``outcome`` property, sent before any data.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
-from pushlab.log.geometry import FLOOR_HALF_SIZE_M, Shape, shapes, wxyz_to_xyzw
+from pushlab.log import blueprint as B
+from pushlab.log.balance import Balance, balance, drawn_steps, foot_load
+from pushlab.log.files import whole_file
+from pushlab.log.geometry import (
+    FLOOR_HALF_SIZE_M,
+    Shape,
+    box_bottom_outline_m,
+    shapes,
+    surface_along_m,
+    wxyz_to_xyzw,
+)
+from pushlab.log.story import event_lines, footsteps, verdict
 from pushlab.model.builder import load
 from pushlab.model.names import CHEST_SITE, JOINTS
-from pushlab.sim.episode import Episode
-from pushlab.sim.queries import rotate_by_quats, support_polygon
-from pushlab.trials.run import TrialResult
+from pushlab.sim.queries import rotate_by_quats
+from pushlab.sim.trial import TrialResult
 
 SPATIAL_RATE_HZ = 100.0
-PUSH_ARROW_M = 0.4
-"""Drawn length of the push arrow (its label gives the force)."""
 TIMELINE = "sim_time"
-_POLYGON_LIFT_M = 0.002
-"""The support polygon is drawn just above the floor so it is not z-fighting it."""
+PUSH_ARROW_M = 0.45
+"""Drawn length of the push arrow (its label gives the force)."""
+PUSH_GAP_M = 0.02
+"""Gap between the push arrow's head and the body surface."""
+GRF_M_PER_WEIGHT = 0.6
+"""Drawn length of a ground reaction arrow carrying the whole body weight."""
+TRAIL_S = 2.0
+"""How much of the CoM's ground track the trail shows."""
+LIFT_M = 0.003
+"""Ground markers sit this far above the floor so they do not z-fight it."""
 
-
-def blueprint() -> rrb.Blueprint:
-    """The default layout: the 3D world, the metrics plots and the event log."""
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(name="world", origin="/world", contents="/world/**"),
-            rrb.Vertical(rrb.TimeSeriesView(name="metrics", origin="/metrics",
-                                            contents="/metrics/**"),
-                         rrb.TextLogView(name="events", origin="/events"),
-                         row_shares=[4, 1]),
-            column_shares=[3, 2]),
-        collapse_panels=True)
+SIDE_COLORS = ((60, 140, 255), (255, 90, 60))
+"""Left and right foot in the plots."""
+TORQUE_GROUP_ORDER = ("hip", "knee", "ankle", "toe", "waist", "shoulder", "elbow", "wrist", "neck")
+"""Torque plots' tab order: the legs, which carry the balance, first."""
+COLORS = {"com": (255, 190, 0), "cop": (230, 30, 30), "capture_point": (30, 110, 255),
+          "support": (40, 190, 80), "grf": (255, 120, 0), "push": (230, 40, 200),
+          "aim": (150, 150, 150), "actual": (20, 20, 20), "soles": (210, 210, 210)}
 
 
 def _rgba8(rgba: np.ndarray) -> np.ndarray:
@@ -49,7 +62,7 @@ def _rgba8(rgba: np.ndarray) -> np.ndarray:
 
 
 def _shape_archetype(s: Shape) -> rr.Boxes3D | rr.Ellipsoids3D | rr.Capsules3D:
-    """A geom in its body's frame (rerun capsules run from their origin along +z)."""
+    """A geom, solid, in its body's frame (rerun capsules run from their origin along +z)."""
     color, quat = [_rgba8(s.rgba)], [wxyz_to_xyzw(s.quat_wxyz)]
     if s.kind == "box":
         return rr.Boxes3D(half_sizes=[s.size], centers=[s.pos_m], quaternions=quat,
@@ -58,136 +71,225 @@ def _shape_archetype(s: Shape) -> rr.Boxes3D | rr.Ellipsoids3D | rr.Capsules3D:
         return rr.Ellipsoids3D(half_sizes=[np.full(3, s.size[0])], centers=[s.pos_m],
                                colors=color, fill_mode="solid")
     return rr.Capsules3D(lengths=[2 * s.size[1]], radii=[s.size[0]],
-                         translations=[s.capsule_ends_m()[0]], quaternions=quat, colors=color)
+                         translations=[s.capsule_ends_m()[0]], quaternions=quat, colors=color,
+                         fill_mode="solid")
 
 
 def _log_static(rec: rr.RecordingStream, variant: str) -> None:
-    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    rec.log(B.WORLD, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     for s in shapes(variant):
         if s.kind == "plane":
-            rec.log("world/floor", rr.Boxes3D(
+            rec.log(f"{B.WORLD}/floor", rr.Boxes3D(
                 half_sizes=[[FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.001]],
-                centers=[s.pos_m - [0, 0, 0.001]], colors=[_rgba8(s.rgba)], fill_mode="solid"),
+                centers=[s.pos_m - [0, 0, 0.001]], colors=[(205, 205, 200)], fill_mode="solid"),
                 static=True)
         else:
-            rec.log(f"world/bodies/{s.body}/{s.name}", _shape_archetype(s), static=True)
-    markers = {"world/com": (0.03, (255, 200, 0)), "world/cop": (0.02, (220, 30, 30)),
-               "world/capture_point": (0.025, (30, 120, 255))}
-    for path, (radius, color) in markers.items():
-        rec.log(path, rr.Points3D.from_fields(radii=radius, colors=color), static=True)
-    rec.log("world/support_polygon", rr.LineStrips3D.from_fields(radii=0.004,
-                                                                colors=(40, 200, 80)),
+            rec.log(f"{B.BODIES}/{s.body}/{s.name}", _shape_archetype(s), static=True)
+    points = {"com": 0.035, "cop": 0.03, "capture_point": 0.03}
+    for name, radius in points.items():
+        rec.log(f"{B.BALANCE}/{name}", rr.Points3D.from_fields(radii=radius, colors=COLORS[name],
+                                                               show_labels=False), static=True)
+    lines = {"com_trail": ("com", 0.006), "com_plumb": ("com", 0.004),
+             "support_polygon": ("support", 0.007), "soles": ("soles", 0.003)}
+    for name, (color, radius) in lines.items():
+        rec.log(f"{B.BALANCE}/{name}", rr.LineStrips3D.from_fields(radii=radius,
+                                                                  colors=COLORS[color]),
+                static=True)
+    rec.log(f"{B.BALANCE}/grf", rr.Arrows3D.from_fields(radii=0.012, colors=COLORS["grf"]),
             static=True)
-    rec.log("world/push", rr.Arrows3D.from_fields(radii=0.015, colors=(255, 60, 200)),
-            static=True)
+    rec.log(B.PUSH, rr.Arrows3D.from_fields(radii=0.02, colors=COLORS["push"]), static=True)
+    for kind, radius in (("aim", 0.03), ("capture_point", 0.025), ("actual", 0.03)):
+        rec.log(f"{B.FOOTSTEPS}/{kind}", rr.Points3D.from_fields(
+            radii=radius, colors=COLORS.get(kind, COLORS["capture_point"])), static=True)
 
 
-def _support_strips(ep: Episode, steps: np.ndarray) -> list[np.ndarray]:
-    """Closed support-polygon outline per step (empty when nothing is loaded)."""
-    strips = []
-    for k in steps:
-        _, pos, force = ep.contacts_at(int(k))
-        hull = support_polygon(pos, force)
-        if len(hull) > 2:
-            hull = np.vstack([hull, hull[:1]])
-        strips.append(np.column_stack([hull, np.full(len(hull), _POLYGON_LIFT_M)]))
-    return strips
+def _on_ground(p: np.ndarray) -> np.ndarray:
+    out = np.array(p, dtype=float)
+    out[..., 2] = LIFT_M
+    return out
 
 
-def _log_spatial(rec: rr.RecordingStream, result: TrialResult) -> None:
-    ep = result.episode
-    steps = np.arange(0, ep.n_steps, max(1, round(1.0 / (SPATIAL_RATE_HZ * ep.info.timestep_s))))
-    time = [rr.TimeColumn(TIMELINE, duration=ep.time_s[steps])]
-    for b, name in list(enumerate(ep.info.body_names))[1:]:
-        rec.send_columns(f"world/bodies/{name}", time, rr.Transform3D.columns(
-            translation=ep.xpos[steps, b], quaternion=wxyz_to_xyzw(ep.xquat[steps, b])),
-            strict=True)
-    rec.send_columns("world/com", time, rr.Points3D.columns(positions=ep.com_m[steps]),
+def _optional_points(rec: rr.RecordingStream, path: str, time: list, pts: np.ndarray) -> None:
+    """Points that exist only where finite (an empty batch clears the previous one)."""
+    ok = np.isfinite(pts).all(axis=1)
+    rec.send_columns(path, time, rr.Points3D.columns(positions=pts[ok]).partition(ok.astype(int)),
                      strict=True)
-    rec.send_columns("world/capture_point", time,
-                     rr.Points3D.columns(positions=ep.capture_point_m()[steps]), strict=True)
-    cop = ep.cop_m()[steps]
-    loaded = np.isfinite(cop).all(axis=1)
-    rec.send_columns("world/cop", time, rr.Points3D.columns(positions=cop[loaded])
-                     .partition(loaded.astype(int)), strict=True)
-    strips = _support_strips(ep, steps)
-    rec.send_columns("world/support_polygon", time, rr.LineStrips3D.columns(
-        strips=[s for s in strips if len(s)]).partition([int(len(s) > 0) for s in strips]),
-        strict=True)
+
+
+def _strips(rec: rr.RecordingStream, path: str, time: list, strips: list[np.ndarray]) -> None:
+    """One line strip per frame, or none where it has fewer than two points."""
+    keep = [len(s) > 1 for s in strips]
+    rec.send_columns(path, time, rr.LineStrips3D.columns(
+        strips=[s for s, k in zip(strips, keep, strict=True) if k]).partition(
+        np.array(keep, dtype=int)), strict=True)
+
+
+def _push_arrows(result: TrialResult, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                  np.ndarray]:
+    """(origins, vectors, frame mask): the push drawn along its force, its head a small gap
+    outside the body surface on the side the pusher stands."""
+    ep = result.episode
     model, _ = load(result.spec.variant)
     chest = model.site(CHEST_SITE)
     thorax = int(chest.bodyid[0])
-    chest_m = ep.xpos[steps, thorax] + rotate_by_quats(ep.xquat[steps, thorax], chest.pos)
     force = ep.push_force_n[steps]
     mag = np.linalg.norm(force, axis=1)
     on = mag > 0
-    vec = force[on] / mag[on, None] * PUSH_ARROW_M
-    rec.send_columns("world/push", time, rr.Arrows3D.columns(
-        vectors=vec, origins=chest_m[on] - vec, labels=[f"{f:.0f} N" for f in mag[on]])
-        .partition(on.astype(int)), strict=True)
+    solids = [s for s in shapes(result.spec.variant) if s.kind != "plane"]
+    origins, vectors = [], []
+    for k, f, m in zip(steps[on].tolist(), force[on], mag[on], strict=True):
+        unit = f / m
+        site = ep.xpos[k, thorax] + rotate_by_quats(ep.xquat[k, thorax][None], chest.pos)[0]
+        surface = surface_along_m(site, -unit, ep.xpos[k], ep.xquat[k], ep.info.body_names,
+                                  solids)
+        tip = surface - PUSH_GAP_M * unit
+        origins.append(tip - PUSH_ARROW_M * unit)
+        vectors.append(PUSH_ARROW_M * unit)
+    return np.reshape(origins, (-1, 3)), np.reshape(vectors, (-1, 3)), on
+
+
+def _log_world(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> None:
+    ep, steps = result.episode, bal.steps
+    time = [rr.TimeColumn(TIMELINE, duration=bal.time_s)]
+    for b, name in list(enumerate(ep.info.body_names))[1:]:
+        rec.send_columns(f"{B.BODIES}/{name}", time, rr.Transform3D.columns(
+            translation=ep.xpos[steps, b], quaternion=wxyz_to_xyzw(ep.xquat[steps, b])),
+            strict=True)
+    follow = np.zeros((len(steps), 3))
+    follow[:, :2] = ep.xpos[steps, ep.info.pelvis_body, :2]
+    rec.send_columns(B.FOLLOW, time, rr.Transform3D.columns(translation=follow), strict=True)
+    ground = _on_ground(bal.com_m)
+    rec.send_columns(f"{B.BALANCE}/com", time, rr.Points3D.columns(positions=ground), strict=True)
+    n_trail = max(2, round(TRAIL_S * SPATIAL_RATE_HZ))
+    _strips(rec, f"{B.BALANCE}/com_trail", time,
+            [ground[max(0, i - n_trail):i + 1] for i in range(len(steps))])
+    _strips(rec, f"{B.BALANCE}/com_plumb", time, list(np.stack([bal.com_m, ground], axis=1)))
+    _optional_points(rec, f"{B.BALANCE}/cop", time, _on_ground(bal.cop_m))
+    rec.send_columns(f"{B.BALANCE}/capture_point", time,
+                     rr.Points3D.columns(positions=_on_ground(bal.capture_point_m)), strict=True)
+    _strips(rec, f"{B.BALANCE}/support_polygon", time,
+            [np.column_stack([np.vstack([p, p[:1]]), np.full(len(p) + 1, LIFT_M)])
+             if len(p) > 2 else np.column_stack([p, np.full(len(p), LIFT_M)])
+             for p in bal.support])
+    foot_bodies = {ep.info.body_names[b]: b for b in ep.info.foot_bodies}
+    boxes = [s for s in shapes(result.spec.variant) if s.body in foot_bodies and s.kind == "box"]
+    outlines = np.concatenate([box_bottom_outline_m(s, ep.xpos[steps, foot_bodies[s.body]],
+                                                    ep.xquat[steps, foot_bodies[s.body]])
+                               for s in boxes], axis=1)  # (N, 5 * boxes, 3)
+    outlines[..., 2] = np.maximum(outlines[..., 2], LIFT_M)
+    rec.send_columns(f"{B.BALANCE}/soles", time, rr.LineStrips3D.columns(
+        strips=list(outlines.reshape(-1, 5, 3))).partition(np.full(len(steps), len(boxes))),
+        strict=True)
+    weight_n = ep.info.total_mass_kg * ep.info.gravity_mps2
+    loaded = np.isfinite(bal.foot_cop_m).all(axis=2) & (bal.foot_force_n > 0)
+    up = np.zeros((int(loaded.sum()), 3))
+    up[:, 2] = bal.foot_force_n[loaded] / weight_n * GRF_M_PER_WEIGHT
+    rec.send_columns(f"{B.BALANCE}/grf", time, rr.Arrows3D.columns(
+        origins=_on_ground(bal.foot_cop_m[loaded]), vectors=up).partition(loaded.sum(axis=1)),
+        strict=True)
+    origins, vectors, on = _push_arrows(result, steps)
+    labels = [f"{f:.0f} N" for f in np.linalg.norm(ep.push_force_n[steps[on]], axis=1)]
+    rec.send_columns(B.PUSH, time, rr.Arrows3D.columns(
+        origins=origins, vectors=vectors, labels=labels).partition(on.astype(int)), strict=True)
+
+
+def _log_footsteps(rec: rr.RecordingStream, result: TrialResult) -> None:
+    """Each kind's footsteps so far, logged when one is added."""
+    seen: dict[str, list] = {}
+    for f in footsteps(result):
+        seen.setdefault(f.kind, []).append(f)
+        rec.set_time(TIMELINE, duration=f.time_s)
+        rec.log(f"{B.FOOTSTEPS}/{f.kind}", rr.Points3D(
+            positions=[_on_ground(s.position_m) for s in seen[f.kind]],
+            labels=[s.label for s in seen[f.kind]], show_labels=True))
+    rec.reset_time()
 
 
 def _torque_groups(variant: str) -> dict[str, list[tuple[str, int]]]:
     """Joint group (hip, knee, ...) -> its joints' (name, actuator index)."""
     model, _ = load(variant)
-    groups: dict[str, list[tuple[str, int]]] = {}
+    groups: dict[str, list[tuple[str, int]]] = {g: [] for g in TORQUE_GROUP_ORDER}
     for j in JOINTS:
         groups.setdefault(j.group, []).append((j.name, int(model.actuator(j.name).id)))
-    return groups
+    return {g: joints for g, joints in groups.items() if joints}
 
 
-def _log_metrics(rec: rr.RecordingStream, result: TrialResult) -> None:
+def _series(rec: rr.RecordingStream, path: str, name: str, time_s: np.ndarray,
+            values: np.ndarray, color: tuple[int, int, int] | None = None) -> None:
+    ok = np.isfinite(values)
+    rec.log(path, rr.SeriesLines(names=[name], widths=[1.5],
+                                 colors=None if color is None else [color]), static=True)
+    rec.send_columns(path, [rr.TimeColumn(TIMELINE, duration=time_s[ok])],
+                     rr.Scalars.columns(scalars=values[ok]), strict=True)
+
+
+def _log_plots(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> None:
     ep = result.episode
-    time = [rr.TimeColumn(TIMELINE, duration=ep.time_s)]
-    cop = ep.cop_m()
-    loaded = np.isfinite(cop).all(axis=1)
-    series = {
-        "metrics/com/speed_mps": np.linalg.norm(ep.com_vel_mps[:, :2], axis=1),
-        "metrics/com/height_m": ep.com_m[:, 2],
-        "metrics/pelvis_z_m": ep.pelvis_z_m,
-        "metrics/torso_up_z": ep.torso_up_z,
-        "metrics/push/force_n": np.linalg.norm(ep.push_force_n, axis=1),
-        "metrics/phase_id": ep.phase_id.astype(float),
-    }
-    for path, values in series.items():
-        rec.send_columns(path, time, rr.Scalars.columns(scalars=values), strict=True)
-    for axis, c in (("x", 0), ("y", 1)):
-        rec.send_columns(f"metrics/cop/{axis}_m", time, rr.Scalars.columns(
-            scalars=cop[loaded, c]).partition(loaded.astype(int)), strict=True)
-    phase_legend = ", ".join(f"{i}={p}" for i, p in enumerate(ep.phases))
-    rec.log("metrics/phase_id", rr.SeriesLines(names=[f"phase ({phase_legend})"]), static=True)
+    t = ep.time_s
+    _series(rec, f"{B.PLOT_MARGIN}/margin", "capture point to support edge", bal.time_s,
+            bal.margin_m, COLORS["capture_point"])
+    _series(rec, f"{B.PLOT_MARGIN}/edge", "support edge", bal.time_s[[0, -1]], np.zeros(2),
+            COLORS["support"])
+    _series(rec, f"{B.PLOT_HEIGHT}/com", "CoM", t, ep.com_m[:, 2], COLORS["com"])
+    _series(rec, f"{B.PLOT_HEIGHT}/pelvis", "pelvis", t, ep.pelvis_z_m, (160, 160, 160))
+    _series(rec, B.PLOT_SPEED, "CoM speed", t, np.linalg.norm(ep.com_vel_mps[:, :2], axis=1),
+            COLORS["com"])
+    _series(rec, B.PLOT_PUSH, "push", t, np.linalg.norm(ep.push_force_n, axis=1), COLORS["push"])
+    forces, _ = foot_load(ep)
+    for s, side in enumerate(("left", "right")):
+        _series(rec, f"{B.PLOT_FEET}/{side}", f"{side} foot", t, forces[:, s], SIDE_COLORS[s])
     for group, joints in _torque_groups(result.spec.variant).items():
-        path = f"metrics/torque/{group}_nm"
+        path = f"{B.PLOT_TORQUE}/{group}"
         rec.log(path, rr.SeriesLines(names=[n for n, _ in joints]), static=True)
         tau = ep.ctrl[:, [a for _, a in joints]]
-        rec.send_columns(path, time, rr.Scalars.columns(scalars=tau.ravel())
-                         .partition(np.full(ep.n_steps, len(joints))), strict=True)
+        rec.send_columns(path, [rr.TimeColumn(TIMELINE, duration=t)], rr.Scalars.columns(
+            scalars=tau.ravel()).partition(np.full(ep.n_steps, len(joints))), strict=True)
 
 
-def _log_events(rec: rr.RecordingStream, ep: Episode) -> None:
-    if not ep.events:
-        return
-    times, texts = zip(*((t, f"{name} {json.dumps(data, default=str)}" if data else name)
-                         for t, name, data in ep.events), strict=True)
-    rec.send_columns("events", [rr.TimeColumn(TIMELINE, duration=times)],
-                     rr.TextLog.columns(text=texts, level=["INFO"] * len(texts)), strict=True)
+def _log_story(rec: rr.RecordingStream, result: TrialResult) -> None:
+    ep = result.episode
+    change = np.flatnonzero(np.diff(ep.phase_id, prepend=-1) != 0)
+    rec.send_columns(B.PHASE, [rr.TimeColumn(TIMELINE, duration=ep.time_s[change])],
+                     rr.StateChange.columns(state=[ep.phases[i] for i in ep.phase_id[change]]),
+                     strict=True)
+    lines = event_lines(result)
+    rec.send_columns(B.EVENTS, [rr.TimeColumn(TIMELINE, duration=[x.time_s for x in lines])],
+                     rr.TextLog.columns(text=[x.text for x in lines],
+                                        level=[x.level for x in lines]), strict=True)
+
+
+def recording_name(result: TrialResult) -> str:
+    """``<strategy> <force> N toward <dir> deg: <verdict> (<trial id>)``."""
+    spec = result.spec
+    return (f"{spec.strategy} {spec.push.force_n:g} N toward {spec.push.direction_deg:g} deg: "
+            f"{verdict(result).short} ({spec.trial_id})")
 
 
 def write_rrd(path: str | Path, result: TrialResult) -> Path:
-    """Write a finished trial to an ``.rrd`` with its default blueprint; returns the path."""
+    """Write a finished trial to an ``.rrd`` with its default blueprint, whole or not at all;
+    returns the path."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    spec = result.spec
-    rec = rr.RecordingStream("pushlab", recording_id=spec.trial_id)
-    rec.save(path, default_blueprint=blueprint())
-    rec.send_recording_name(f"{spec.strategy} {spec.push.force_n:g} N "
-                            f"@ {spec.push.direction_deg:g} deg ({spec.trial_id})")
-    _log_static(rec, spec.variant)
-    _log_spatial(rec, result)
-    _log_metrics(rec, result)
-    _log_events(rec, result.episode)
-    rec.flush()
-    rec.disconnect()
+    spec, ep = result.spec, result.episode
+    groups = _torque_groups(spec.variant)
+    layout = B.blueprint(float(ep.xpos[0, ep.info.pelvis_body, 2]), spec.push.direction_deg,
+                         list(groups))
+    v = verdict(result)
+    with whole_file(path) as tmp:
+        rec = rr.RecordingStream("pushlab", recording_id=spec.trial_id)
+        rec.save(tmp, default_blueprint=layout)
+        rec.send_recording_name(recording_name(result))
+        rec.send_property("outcome", rr.AnyValues(
+            recovered=v.recovered, verdict=v.text, verdict_time_s=v.time_s,
+            failure_reason=result.outcome.failure_reason or "",
+            steps_taken=result.outcome.steps_taken))
+        _log_static(rec, spec.variant)
+        bal = balance(ep, drawn_steps(ep, SPATIAL_RATE_HZ))
+        _log_story(rec, result)
+        _log_world(rec, result, bal)
+        _log_footsteps(rec, result)
+        _log_plots(rec, result, bal)
+        rec.flush()
+        rec.disconnect()
     return path
 
 

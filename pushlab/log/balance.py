@@ -1,0 +1,114 @@
+"""The balance quantities a recording draws, computed once from a finished Episode.
+
+Per physics step (vectorised over the flat contact arrays): the centre of pressure, each
+foot's normal force and centre of pressure, the capture point (x + ẋ/ω, Eq. of the
+linear inverted pendulum, DESIGN "capture point"). At the drawn steps only: the support
+polygon (convex hull of the loaded contacts) and the stability margin, the capture
+point's signed distance to that polygon's edge (positive inside).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pushlab.sim.episode import Episode
+from pushlab.sim.queries import CONTACT_FORCE_THRESHOLD_N, capture_point, support_polygon
+
+
+@dataclass(frozen=True)
+class Balance:
+    """Balance tracks of one Episode; ``steps`` are the physics steps drawn."""
+
+    steps: np.ndarray
+    time_s: np.ndarray
+    com_m: np.ndarray
+    """(N, 3) whole-body CoM."""
+    capture_point_m: np.ndarray
+    """(N, 3) on the ground (z = 0)."""
+    cop_m: np.ndarray
+    """(N, 3) combined centre of pressure; NaN rows when nothing is loaded."""
+    foot_force_n: np.ndarray
+    """(N, 2) summed normal force under the left and right foot."""
+    foot_cop_m: np.ndarray
+    """(N, 2, 3) each foot's centre of pressure; NaN where the foot carries no load."""
+    support: list[np.ndarray]
+    """Per drawn step, the support polygon (V, 2), counter-clockwise; V < 3 is a segment
+    or a point, V = 0 nothing loaded."""
+    margin_m: np.ndarray
+    """(N,) stability margin: signed distance of the capture point to the support polygon's
+    edge [m], positive inside; NaN when nothing is loaded."""
+
+
+def _weighted_mean(step: np.ndarray, pos: np.ndarray, force: np.ndarray,
+                   n_steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """(T,) total force and (T, 3) force-weighted mean position (NaN under the threshold)."""
+    total = np.bincount(step, weights=force, minlength=n_steps)
+    mean = np.stack([np.bincount(step, weights=force * pos[:, a], minlength=n_steps)
+                     for a in range(3)], axis=1)
+    loaded = total > CONTACT_FORCE_THRESHOLD_N
+    mean[loaded] /= total[loaded, None]
+    mean[~loaded] = np.nan
+    return total, mean
+
+
+def cop_per_step(ep: Episode) -> np.ndarray:
+    """(T, 3) combined centre of pressure, as :meth:`Episode.cop_m` but vectorised."""
+    return _weighted_mean(ep.contact_step, ep.contact_pos_m, ep.contact_force_n, ep.n_steps)[1]
+
+
+def signed_edge_distance_m(point_xy: np.ndarray, polygon: np.ndarray) -> float:
+    """Distance from a point to a counter-clockwise polygon's boundary, positive inside;
+    a polygon of fewer than 3 vertices has no inside; NaN for an empty one."""
+    if len(polygon) == 0:
+        return float("nan")
+    if len(polygon) == 1:
+        return -float(np.linalg.norm(point_xy - polygon[0]))
+    a = polygon
+    b = np.roll(polygon, -1, axis=0)
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", point_xy - a, ab) / np.maximum(
+        np.einsum("ij,ij->i", ab, ab), 1e-12), 0.0, 1.0)
+    dist = float(np.linalg.norm(a + t[:, None] * ab - point_xy, axis=1).min())
+    if len(polygon) < 3:
+        return -dist
+    cross = ab[:, 0] * (point_xy[1] - a[:, 1]) - ab[:, 1] * (point_xy[0] - a[:, 0])
+    return dist if (cross >= 0).all() else -dist
+
+
+def foot_load(ep: Episode) -> tuple[np.ndarray, np.ndarray]:
+    """Per physics step, each foot's (T, 2) normal force [N] and (T, 2, 3) centre of pressure
+    (NaN where that foot carries no load)."""
+    side = ep.info.foot_side_of_geom(ep.contact_geom)
+    forces, cops = [], []
+    for s in (0, 1):
+        on = side == s
+        total, mean = _weighted_mean(ep.contact_step[on], ep.contact_pos_m[on],
+                                     ep.contact_force_n[on], ep.n_steps)
+        forces.append(total)
+        cops.append(mean)
+    return np.stack(forces, axis=1), np.stack(cops, axis=1)
+
+
+def balance(ep: Episode, steps: np.ndarray) -> Balance:
+    """The balance tracks of ``ep`` at the physics ``steps``."""
+    steps = np.asarray(steps, dtype=int)
+    cop = cop_per_step(ep)[steps]
+    forces, cops = foot_load(ep)
+    com = ep.com_m[steps]
+    cp = capture_point(com, ep.com_vel_mps[steps], ep.info.gravity_mps2)
+    lo = np.searchsorted(ep.contact_step, steps)
+    hi = np.searchsorted(ep.contact_step, steps + 1)
+    support = [support_polygon(ep.contact_pos_m[a:b], ep.contact_force_n[a:b])
+               for a, b in zip(lo.tolist(), hi.tolist(), strict=True)]
+    margin = np.array([signed_edge_distance_m(p[:2], poly) for p, poly in
+                       zip(cp, support, strict=True)])
+    return Balance(steps, ep.time_s[steps], com, cp, cop, forces[steps], cops[steps], support,
+                   margin)
+
+
+def drawn_steps(ep: Episode, rate_hz: float) -> np.ndarray:
+    """Physics steps decimated to ``rate_hz`` (the first step always included)."""
+    every = max(1, round(1.0 / (rate_hz * ep.info.timestep_s)))
+    return np.arange(0, ep.n_steps, every)
