@@ -91,9 +91,21 @@ def foot_load(ep: Episode) -> tuple[np.ndarray, np.ndarray]:
     return np.stack(forces, axis=1), np.stack(cops, axis=1)
 
 
+_last: list[tuple[Episode, bytes, Balance]] = []
+"""The last result of :func:`balance`: the MCAP and rerun writers draw the same steps."""
+
+
 def balance(ep: Episode, steps: np.ndarray) -> Balance:
-    """The balance tracks of ``ep`` at the physics ``steps``."""
+    """The balance tracks of ``ep`` at the physics ``steps`` (the last call's are reused)."""
     steps = np.asarray(steps, dtype=int)
+    if _last and _last[0][0] is ep and _last[0][1] == steps.tobytes():
+        return _last[0][2]
+    out = _balance(ep, steps)
+    _last[:] = [(ep, steps.tobytes(), out)]
+    return out
+
+
+def _balance(ep: Episode, steps: np.ndarray) -> Balance:
     cop = cop_per_step(ep)[steps]
     forces, cops = foot_load(ep)
     com = ep.com_m[steps]

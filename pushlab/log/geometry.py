@@ -62,25 +62,13 @@ def wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
     return np.asarray(q)[..., [1, 2, 3, 0]]
 
 
-def _inverse_rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """(N, 3) vectors ``v`` rotated by the inverses of (N, 4) unit quaternions."""
-    conj = quat_wxyz * np.array([1.0, -1.0, -1.0, -1.0])
-    w, q = conj[:, :1], conj[:, 1:]
-    t = 2.0 * np.cross(q, v)
-    return v + w * t + np.cross(q, t)
-
-
-def _rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return _inverse_rotate(quat_wxyz * np.array([1.0, -1.0, -1.0, -1.0]), v)
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of (N, 4) and (4,) wxyz quaternions."""
-    w1, x1, y1, z1 = a.T
-    w2, x2, y2, z2 = b
-    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2],
-                    axis=1)
+def quat_to_mat(q_wxyz: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotation matrices of (..., 4) unit quaternions (w, x, y, z)."""
+    w, x, y, z = np.moveaxis(np.asarray(q_wxyz, dtype=float), -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
 
 
 def inside_body(points_m: np.ndarray, body_pos_m: np.ndarray, body_quat_wxyz: np.ndarray,
@@ -88,19 +76,18 @@ def inside_body(points_m: np.ndarray, body_pos_m: np.ndarray, body_quat_wxyz: np
     """(N,) whether each world point (N, 3) lies inside any of ``solids`` (no planes), the
     bodies posed by the (nbody, 3) positions and (nbody, 4) quaternions of one instant."""
     inside = np.zeros(len(points_m), dtype=bool)
+    body_rot = quat_to_mat(body_quat_wxyz)
     for s in solids:
         b = body_names.index(s.body)
-        q_body = body_quat_wxyz[b][None]
-        centre = body_pos_m[b] + _rotate(q_body, s.pos_m[None])[0]
-        q_geom = _quat_mul(q_body, s.quat_wxyz)
-        local = _inverse_rotate(np.repeat(q_geom, len(points_m), axis=0), points_m - centre)
+        rot = body_rot[b] @ quat_to_mat(s.quat_wxyz)
+        local = (points_m - (body_pos_m[b] + body_rot[b] @ s.pos_m)) @ rot
         if s.kind == "box":
             inside |= (np.abs(local) <= s.size).all(axis=1)
         elif s.kind == "sphere":
-            inside |= np.linalg.norm(local, axis=1) <= s.size[0]
+            inside |= np.einsum("ij,ij->i", local, local) <= s.size[0] ** 2
         else:  # capsule along its local z, half-length size[1]
-            axial = np.clip(local[:, 2], -s.size[1], s.size[1])
-            inside |= np.linalg.norm(local - np.outer(axial, [0, 0, 1]), axis=1) <= s.size[0]
+            local[:, 2] -= np.clip(local[:, 2], -s.size[1], s.size[1])
+            inside |= np.einsum("ij,ij->i", local, local) <= s.size[0] ** 2
     return inside
 
 
@@ -121,7 +108,5 @@ def box_bottom_outline_m(box: Shape, body_pos_m: np.ndarray, body_quat_wxyz: np.
     hx, hy, hz = box.size
     corners = np.array([[-hx, -hy, -hz], [hx, -hy, -hz], [hx, hy, -hz], [-hx, hy, -hz],
                         [-hx, -hy, -hz]])
-    local = box.pos_m + _rotate(np.repeat(box.quat_wxyz[None], 5, axis=0), corners)
-    n = len(body_pos_m)
-    world = _rotate(np.repeat(body_quat_wxyz, 5, axis=0), np.tile(local, (n, 1)))
-    return world.reshape(n, 5, 3) + body_pos_m[:, None, :]
+    local = box.pos_m + corners @ quat_to_mat(box.quat_wxyz).T
+    return body_pos_m[:, None, :] + np.einsum("nij,kj->nki", quat_to_mat(body_quat_wxyz), local)

@@ -1,10 +1,16 @@
 """A finished trial as an MCAP file: JSON messages, Foxglove-viewable, re-classifiable.
 
-Topics: ``/pushlab/state`` (every physics step), ``/pushlab/push``, ``/pushlab/events``,
-``/pushlab/outcome``, ``/pushlab/meta``, plus ``/tf`` (``foxglove.FrameTransforms``, 100 Hz)
-and ``/scene`` (``foxglove.SceneUpdate``, the body geometry once). Log and publish times
-are simulation time [ns]. :func:`trace_from_mcap` rebuilds the outcome inputs from the file
+Written first, at log time 0, in a chunk of their own: ``/pushlab/outcome`` (the verdict),
+``/pushlab/meta``, ``/pushlab/push`` and ``/scene`` (``foxglove.SceneUpdate``, the body);
+the verdict is also the file's ``pushlab.outcome`` metadata record. Then, in chunks of
+CHUNK_S of simulated time: ``/pushlab/state`` (every physics step), ``/tf``
+(``foxglove.FrameTransforms``), ``/markers/...`` (``foxglove.SceneUpdate``: CoM, CoP,
+capture point, support polygon, contact forces, push, footsteps) and ``/plots`` (plot-ready
+numbers, one unit per field name) at TF_RATE_HZ, ``/events`` (``foxglove.Log``, with the
+verdict) and ``/pushlab/events`` (the raw event payloads). Log and publish times are
+simulation time [ns]. :func:`trace_from_mcap` rebuilds the outcome inputs from the file
 alone; :func:`recover_mcap` salvages a file whose writer died before the footer.
+docs/recordings.md is the reference of every topic.
 """
 
 from __future__ import annotations
@@ -19,149 +25,103 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import orjson
 import zstandard
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Message, Schema
+from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 import pushlab
-from pushlab.log.geometry import FLOOR_HALF_SIZE_M, shapes
+from pushlab.control.registry import make_strategy
+from pushlab.log import foxglove as F
+from pushlab.log.balance import balance, cop_per_step, drawn_steps, foot_load
+from pushlab.log.files import whole_file
+from pushlab.log.foxglove import BOOL, INT, NUM, STR, arr, nullable, obj
+from pushlab.log.markers import MARKER_TOPICS, marker_messages
+from pushlab.log.story import event_lines, verdict
+from pushlab.model.builder import load
+from pushlab.model.names import JOINTS
 from pushlab.sim.episode import Episode
 from pushlab.sim.outcome import Trace
-from pushlab.trials.run import TrialResult
+from pushlab.sim.trial import TrialResult, TrialSpec, stance_pose
 
-CHUNK_BYTES = 256 * 1024
-"""Uncompressed chunk size: a chunk (about 0.2 s of sim time) reaches the disk when full."""
+CHUNK_S = 0.5
+"""Simulated time per chunk: a file cut anywhere loses at most the chunk being written."""
 TF_RATE_HZ = 100.0
+"""Rate of /tf, /markers/... and /plots."""
 _DP = 6
-"""Decimals kept for lengths [m], angles, quaternions and velocities."""
+"""Decimals kept for the 100 Hz lengths [m], angles and quaternions."""
 _DP_COM = 7
 """Decimals kept for the CoM position (finite differences over 1 ms stay accurate)."""
+_DP_QPOS, _DP_QVEL, _DP_CONTACT = 4, 3, 4
+"""Decimals kept at the physics rate: joint angles and positions to 0.1 mrad / 0.1 mm,
+velocities to 1 mrad/s / 1 mm/s, contact points to 0.1 mm (more digits are noise, and
+their entropy is most of a file's bytes while the body moves)."""
 _DP_FORCE = 3
 _TRUNCATED = (McapError, struct.error, ValueError, zstandard.ZstdError)
 """What a stream reader raises on a cut-off or corrupt tail."""
-
 Stamped = tuple[int, str, dict]
 """(log time [ns], topic, JSON payload)."""
 
-# -- JSON schemas ------------------------------------------------------------------------
+# -- pushlab schemas ---------------------------------------------------------------------
 
-_NUM, _INT, _STR, _BOOL = ({"type": t} for t in ("number", "integer", "string", "boolean"))
-
-
-def _obj(title: str | None = None, **props: dict) -> dict:
-    """A JSON-schema object with every property required."""
-    out: dict = {"type": "object", "properties": props, "required": list(props)}
-    return out | {"title": title} if title else out
-
-
-def _arr(items: dict) -> dict:
-    return {"type": "array", "items": items}
-
-
-def _nullable(schema: dict) -> dict:
-    return {"anyOf": [schema, {"type": "null"}]}
-
-
-_VEC = _arr(_NUM)
-_VEC3 = _obj("foxglove.Vector3", x=_NUM, y=_NUM, z=_NUM)
-_POINT3 = _obj("foxglove.Point3", x=_NUM, y=_NUM, z=_NUM)
-_QUAT = _obj("foxglove.Quaternion", x=_NUM, y=_NUM, z=_NUM, w=_NUM)
-_TIME = _obj("time", sec={"type": "integer", "minimum": 0},
-             nsec={"type": "integer", "minimum": 0, "maximum": 999_999_999})
-_DURATION = _obj("duration", sec=_INT, nsec={"type": "integer", "minimum": 0,
-                                              "maximum": 999_999_999})
-_COLOR = _obj("foxglove.Color", r=_NUM, g=_NUM, b=_NUM, a=_NUM)
-_POSE = _obj("foxglove.Pose", position=_VEC3, orientation=_QUAT)
-_INDICES = _arr({"type": "integer", "minimum": 0})
-
-FRAME_TRANSFORMS_SCHEMA = _obj(
-    "foxglove.FrameTransforms",
-    transforms=_arr(_obj("foxglove.FrameTransform", timestamp=_TIME, parent_frame_id=_STR,
-                         child_frame_id=_STR, translation=_VEC3, rotation=_QUAT)))
-_ENTITY = _obj(
-    "foxglove.SceneEntity",
-    timestamp=_TIME, frame_id=_STR, id=_STR, lifetime=_DURATION, frame_locked=_BOOL,
-    metadata=_arr(_obj("foxglove.KeyValuePair", key=_STR, value=_STR)),
-    arrows=_arr(_obj("foxglove.ArrowPrimitive", pose=_POSE, shaft_length=_NUM,
-                     shaft_diameter=_NUM, head_length=_NUM, head_diameter=_NUM,
-                     color=_COLOR)),
-    cubes=_arr(_obj("foxglove.CubePrimitive", pose=_POSE, size=_VEC3, color=_COLOR)),
-    spheres=_arr(_obj("foxglove.SpherePrimitive", pose=_POSE, size=_VEC3, color=_COLOR)),
-    cylinders=_arr(_obj("foxglove.CylinderPrimitive", pose=_POSE, size=_VEC3,
-                        bottom_scale=_NUM, top_scale=_NUM, color=_COLOR)),
-    lines=_arr(_obj("foxglove.LinePrimitive", type={"type": "integer", "enum": [0, 1, 2]},
-                    pose=_POSE, thickness=_NUM, scale_invariant=_BOOL,
-                    points=_arr(_POINT3), color=_COLOR, colors=_arr(_COLOR),
-                    indices=_INDICES)),
-    triangles=_arr(_obj("foxglove.TriangleListPrimitive", pose=_POSE, points=_arr(_POINT3),
-                        color=_COLOR, colors=_arr(_COLOR), indices=_INDICES)),
-    texts=_arr(_obj("foxglove.TextPrimitive", pose=_POSE, billboard=_BOOL, font_size=_NUM,
-                    scale_invariant=_BOOL, color=_COLOR, text=_STR)),
-    models=_arr(_obj("foxglove.ModelPrimitive", pose=_POSE, scale=_VEC3, color=_COLOR,
-                     override_color=_BOOL, url=_STR, media_type=_STR,
-                     data={"type": "string", "contentEncoding": "base64"})))
-SCENE_UPDATE_SCHEMA = _obj(
-    "foxglove.SceneUpdate",
-    deletions=_arr(_obj("foxglove.SceneEntityDeletion", timestamp=_TIME,
-                        type={"type": "integer", "enum": [0, 1]}, id=_STR)),
-    entities=_arr(_ENTITY))
-
-_FOOT = _obj(pos_m=_VEC, quat_wxyz=_VEC, sole_m=_VEC)
-STATE_SCHEMA = _obj(
+_VEC = arr(NUM)
+_FOOT = obj(pos_m=_VEC, quat_wxyz=_VEC, sole_m=_VEC)
+STATE_SCHEMA = obj(
     "pushlab.State",
-    time_s=_NUM, qpos=_arr(_nullable(_NUM)), qvel=_arr(_nullable(_NUM)), com_m=_VEC,
-    com_vel_mps=_VEC, cop_m=_nullable(_VEC),
-    contacts=_arr(_obj(geom=_STR, pos_m=_VEC, normal_force_n=_NUM)),
-    feet=_obj(left=_FOOT, right=_FOOT), pelvis_z_m=_NUM, torso_up_z=_NUM, phase=_STR,
+    time_s=NUM, qpos=arr(nullable(NUM)), qvel=arr(nullable(NUM)), com_m=_VEC,
+    com_vel_mps=_VEC, cop_m=nullable(_VEC),
+    contacts=arr(obj(geom=STR, pos_m=_VEC, normal_force_n=NUM)),
+    feet=obj(left=_FOOT, right=_FOOT), pelvis_z_m=NUM, torso_up_z=NUM, phase=STR,
     push_force_n=_VEC)
-PUSH_SCHEMA = _obj("pushlab.Push", kind=_STR, direction_deg=_NUM, force_n=_NUM,
-                   duration_s=_NUM, start_s=_NUM, end_s=_NUM, impulse_kgms=_NUM,
+PUSH_SCHEMA = obj("pushlab.Push", kind=STR, direction_deg=NUM, force_n=NUM,
+                   duration_s=NUM, start_s=NUM, end_s=NUM, impulse_kgms=NUM,
                    unit=_VEC)
-EVENT_SCHEMA = _obj("pushlab.Event", time_s=_NUM, name=_STR, data={"type": "object"})
-_SIDES = _obj(left=_arr(_STR), right=_arr(_STR))
-META_SCHEMA = _obj(
+EVENT_SCHEMA = obj("pushlab.Event", time_s=NUM, name=STR, data={"type": "object"})
+_SIDES = obj(left=arr(STR), right=arr(STR))
+META_SCHEMA = obj(
     "pushlab.Meta",
-    trial_id=_STR, pushlab_version=_STR, spec={"type": "object"}, in_place=_BOOL,
-    required_steps=_nullable(_INT), unstable=_BOOL, n_steps=_INT, timestep_s=_NUM, tf_rate_hz=_NUM,
-    body_names=_arr(_STR),
-    geom_names=_arr(_STR), joint_names=_arr(_STR), phases=_arr(_STR), foot_geoms=_SIDES,
-    foot_bodies=_obj(left=_STR, right=_STR), pelvis_body=_STR, thorax_body=_STR,
-    standing_pelvis_z_m=_NUM, total_mass_kg=_NUM, gravity_mps2=_NUM)
-OUTCOME_SCHEMA = _obj("pushlab.Outcome", trial_id=_STR, recovered=_BOOL,
-                      failure_reason=_nullable(_STR), steps_taken=_INT, in_place=_BOOL,
-                      unstable=_BOOL) | {
-    "description": "The trial record (pushlab.trials.run.trial_record) plus in_place and "
+    trial_id=STR, pushlab_version=STR, spec={"type": "object"}, in_place=BOOL,
+    required_steps=nullable(INT), unstable=BOOL, n_steps=INT, timestep_s=NUM, tf_rate_hz=NUM,
+    body_names=arr(STR),
+    geom_names=arr(STR), joint_names=arr(STR), phases=arr(STR), foot_geoms=_SIDES,
+    foot_bodies=obj(left=STR, right=STR), pelvis_body=STR, thorax_body=STR,
+    standing_pelvis_z_m=NUM, total_mass_kg=NUM, gravity_mps2=NUM)
+PLOTS_SCHEMA = obj(
+    "pushlab.Plots", time_s=NUM, stability_margin_m=nullable(NUM), com_height_m=NUM,
+    pelvis_height_m=NUM, com_speed_mps=NUM, push_force_n=NUM,
+    foot_force_n=obj(left=NUM, right=NUM), torque_nm={"type": "object"}, phase=STR) | {
+    "description": "Plot-ready numbers at TF_RATE_HZ; torque_nm maps joint group to joint "
+                   "to torque [N m]; stability_margin_m is the capture point's signed "
+                   "distance to the support polygon's edge (null with nothing loaded)."}
+OUTCOME_SCHEMA = obj("pushlab.Outcome", trial_id=STR, recovered=BOOL,
+                      failure_reason=nullable(STR), steps_taken=INT, in_place=BOOL,
+                      unstable=BOOL) | {
+    "description": "The trial record (pushlab.sim.trial.trial_record) plus in_place and "
                    "unstable; only the listed keys are required."}
 
 TOPICS: dict[str, dict] = {
+    "/pushlab/outcome": OUTCOME_SCHEMA,
     "/pushlab/meta": META_SCHEMA,
     "/pushlab/push": PUSH_SCHEMA,
-    "/scene": SCENE_UPDATE_SCHEMA,
+    "/scene": F.SCENE_UPDATE_SCHEMA,
     "/pushlab/state": STATE_SCHEMA,
-    "/tf": FRAME_TRANSFORMS_SCHEMA,
+    "/tf": F.FRAME_TRANSFORMS_SCHEMA,
+    "/plots": PLOTS_SCHEMA,
+    **dict.fromkeys(MARKER_TOPICS, F.SCENE_UPDATE_SCHEMA),
+    "/events": F.LOG_SCHEMA,
     "/pushlab/events": EVENT_SCHEMA,
-    "/pushlab/outcome": OUTCOME_SCHEMA,
 }
 """Topic -> JSON schema (its ``title`` is the MCAP schema name)."""
 
 # -- message payloads --------------------------------------------------------------------
 
 
-def _ns(t_s: float) -> int:
-    return round(t_s * 1e9)
-
-
-def _stamp(t_ns: int) -> dict:
-    return {"sec": t_ns // 1_000_000_000, "nsec": t_ns % 1_000_000_000}
-
-
-def _floats(a: np.ndarray, decimals: int) -> list:
-    """Rounded nested lists; non-finite values become None (JSON null)."""
-    r = np.round(np.asarray(a, dtype=float), decimals) + 0.0  # no "-0.0"
-    return r.tolist() if np.isfinite(r).all() else np.where(np.isfinite(r), r, None).tolist()
+def _floats(a: np.ndarray, decimals: int) -> np.ndarray:
+    """Rounded float64 array (orjson writes NaN and infinities as null)."""
+    return np.round(np.asarray(a, dtype=float), decimals) + 0.0  # no "-0.0"
 
 
 def _clean(x: object) -> object:
@@ -180,113 +140,104 @@ def _clean(x: object) -> object:
 
 
 def _encode(msg: dict) -> bytes:
-    return json.dumps(msg, separators=(",", ":"), allow_nan=False).encode()
+    return orjson.dumps(msg, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
-def _xyz(v: list) -> dict:
-    return {"x": v[0], "y": v[1], "z": v[2]}
-
-
-def _xyzw(q_wxyz: list) -> dict:
-    return {"x": q_wxyz[1], "y": q_wxyz[2], "z": q_wxyz[3], "w": q_wxyz[0]}
+def verdict_rules_of(spec: TrialSpec) -> tuple[bool, int | None]:
+    """The trial strategy's ``in_place`` flag and its ``required_steps``."""
+    strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
+    return bool(strategy.in_place), strategy.required_steps
 
 
 def _state_messages(ep: Episode) -> Iterator[Stamped]:
     """One ``pushlab.State`` per physics step."""
     info = ep.info
-    qpos, qvel = _floats(ep.qpos, _DP), _floats(ep.qvel, _DP)
+    qpos, qvel = _floats(ep.qpos, _DP_QPOS), _floats(ep.qvel, _DP_QVEL)
     com, com_vel = _floats(ep.com_m, _DP_COM), _floats(ep.com_vel_mps, _DP)
-    cop_raw = ep.cop_m()
-    cop = _floats(np.nan_to_num(cop_raw), _DP)
-    loaded = np.isfinite(cop_raw).all(axis=1)
     feet_pos = _floats(ep.foot_pos_m, _DP)
     feet_quat = _floats(ep.xquat[:, list(info.foot_bodies)], _DP)
     soles = _floats(ep.sole_pos_m, _DP)
-    pelvis_z, up_z = _floats(ep.pelvis_z_m, _DP), _floats(ep.torso_up_z, _DP)
+    pelvis_z, up_z = _floats(ep.pelvis_z_m, _DP).tolist(), _floats(ep.torso_up_z, _DP).tolist()
     push = _floats(ep.push_force_n, _DP_FORCE)
     c_geom = [info.geom_names[g] for g in ep.contact_geom]
-    c_pos, c_force = _floats(ep.contact_pos_m, _DP), _floats(ep.contact_force_n, _DP_FORCE)
+    c_pos = _floats(ep.contact_pos_m, _DP_CONTACT)
+    c_force = _floats(ep.contact_force_n, 1).tolist()
     bounds = np.searchsorted(ep.contact_step, np.arange(ep.n_steps + 1)).tolist()
     phase = [ep.phases[i] for i in ep.phase_id.tolist()]
+    _, cop_all = _cop(ep)
     for k, t in enumerate(ep.time_s.tolist()):
         contacts = [{"geom": c_geom[i], "pos_m": c_pos[i], "normal_force_n": c_force[i]}
                     for i in range(bounds[k], bounds[k + 1])]
-        feet = {side: {"pos_m": feet_pos[k][s], "quat_wxyz": feet_quat[k][s],
-                       "sole_m": soles[k][s]}
+        feet = {side: {"pos_m": feet_pos[k, s], "quat_wxyz": feet_quat[k, s],
+                       "sole_m": soles[k, s]}
                 for s, side in enumerate(("left", "right"))}
-        yield _ns(t), "/pushlab/state", {
+        yield F.ns(t), "/pushlab/state", {
             "time_s": round(t, 9), "qpos": qpos[k], "qvel": qvel[k], "com_m": com[k],
-            "com_vel_mps": com_vel[k], "cop_m": cop[k] if loaded[k] else None,
-            "contacts": contacts, "feet": feet, "pelvis_z_m": pelvis_z[k],
-            "torso_up_z": up_z[k], "phase": phase[k],
+            "com_vel_mps": com_vel[k], "cop_m": cop_all[k], "contacts": contacts,
+            "feet": feet, "pelvis_z_m": pelvis_z[k], "torso_up_z": up_z[k], "phase": phase[k],
             "push_force_n": push[k]}
 
 
-def _tf_messages(ep: Episode) -> Iterator[Stamped]:
-    """``foxglove.FrameTransforms`` world -> every body, decimated to TF_RATE_HZ."""
-    every = max(1, round(1.0 / (TF_RATE_HZ * ep.info.timestep_s)))
-    steps = np.arange(0, ep.n_steps, every)
+def _cop(ep: Episode) -> tuple[np.ndarray, list]:
+    """Per step: whether anything is loaded, and the rounded CoP (None when unloaded)."""
+    cop = cop_per_step(ep)
+    loaded = np.isfinite(cop).all(axis=1)
+    rounded = _floats(np.nan_to_num(cop), _DP)
+    return loaded, [rounded[k] if loaded[k] else None for k in range(ep.n_steps)]
+
+
+def _tf_messages(ep: Episode, steps: np.ndarray) -> Iterator[Stamped]:
+    """``foxglove.FrameTransforms`` world -> every body at the drawn ``steps``."""
     bodies = list(enumerate(ep.info.body_names))[1:]
-    pos, quat = _floats(ep.xpos[steps], _DP), _floats(ep.xquat[steps], _DP)
+    pos = _floats(ep.xpos[steps], _DP).tolist()
+    quat = _floats(ep.xquat[steps], _DP).tolist()
     for i, k in enumerate(steps.tolist()):
-        t_ns = _ns(float(ep.time_s[k]))
-        stamp = _stamp(t_ns)
+        t_ns = F.ns(float(ep.time_s[k]))
+        stamp = F.stamp(t_ns)
         yield t_ns, "/tf", {"transforms": [
             {"timestamp": stamp, "parent_frame_id": "world", "child_frame_id": name,
-             "translation": _xyz(pos[i][b]), "rotation": _xyzw(quat[i][b])}
+             "translation": dict(zip("xyz", pos[i][b], strict=True)),
+             "rotation": {"x": quat[i][b][1], "y": quat[i][b][2], "z": quat[i][b][3],
+                          "w": quat[i][b][0]}}
             for b, name in bodies]}
 
 
-def _pose(pos: np.ndarray, quat_wxyz: np.ndarray) -> dict:
-    return {"position": _xyz(_floats(pos, _DP)), "orientation": _xyzw(_floats(quat_wxyz, _DP))}
+def _torque_groups(variant: str) -> dict[str, list[tuple[str, int]]]:
+    model, _ = load(variant)
+    groups: dict[str, list[tuple[str, int]]] = {}
+    for j in JOINTS:
+        groups.setdefault(j.group, []).append((j.name, int(model.actuator(j.name).id)))
+    return groups
 
 
-def _size(v: np.ndarray) -> dict:
-    return _xyz(_floats(v, _DP))
+def _plot_messages(result: TrialResult, steps: np.ndarray, margin_m: np.ndarray) -> Iterator[Stamped]:
+    """``pushlab.Plots`` at the drawn ``steps``: one number per field, its unit in its name."""
+    ep = result.episode
+    feet, _ = foot_load(ep)
+    cols = {"com_height_m": ep.com_m[steps, 2], "pelvis_height_m": ep.pelvis_z_m[steps],
+            "com_speed_mps": np.linalg.norm(ep.com_vel_mps[steps, :2], axis=1),
+            "push_force_n": np.linalg.norm(ep.push_force_n[steps], axis=1)}
+    cols = {k: _floats(v, _DP).tolist() for k, v in cols.items()}
+    margin = [None if not math.isfinite(m) else round(m, _DP) for m in margin_m.tolist()]
+    left, right = _floats(feet[steps], _DP_FORCE).T.tolist()
+    groups = _torque_groups(result.spec.variant)
+    tau = _floats(ep.ctrl[steps], _DP_FORCE).tolist()
+    for i, k in enumerate(steps.tolist()):
+        t = float(ep.time_s[k])
+        yield F.ns(t), "/plots", {
+            "time_s": round(t, 9), "stability_margin_m": margin[i],
+            **{name: col[i] for name, col in cols.items()},
+            "foot_force_n": {"left": left[i], "right": right[i]},
+            "torque_nm": {g: {n: tau[i][a] for n, a in joints} for g, joints in groups.items()},
+            "phase": ep.phases[ep.phase_id[k]]}
 
 
-def _color(rgba: np.ndarray) -> dict:
-    return dict(zip("rgba", _floats(rgba, 3), strict=True))
-
-
-def scene_update(variant: str) -> dict:
-    """A ``foxglove.SceneUpdate``: one frame-locked entity per body, plus the floor."""
-    entities: dict[str, dict] = {}
-    for s in shapes(variant):
-        frame = "world" if s.kind == "plane" else s.body
-        ent = entities.setdefault(frame, {
-            "timestamp": _stamp(0), "frame_id": frame, "id": "floor" if frame == "world"
-            else frame, "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": True,
-            "metadata": [], "arrows": [], "cubes": [], "spheres": [], "cylinders": [],
-            "lines": [], "triangles": [], "texts": [], "models": []})
-        ent["metadata"].append({"key": s.name, "value": s.kind})
-        color = _color(s.rgba)
-        if s.kind == "plane":
-            half = np.array([FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.001])
-            ent["cubes"].append({"pose": _pose(s.pos_m - [0, 0, half[2]], s.quat_wxyz),
-                                 "size": _size(2 * half), "color": color})
-        elif s.kind == "box":
-            ent["cubes"].append({"pose": _pose(s.pos_m, s.quat_wxyz), "size": _size(2 * s.size),
-                                 "color": color})
-        elif s.kind == "sphere":
-            ent["spheres"].append({"pose": _pose(s.pos_m, s.quat_wxyz),
-                                   "size": _size(np.full(3, 2 * s.size[0])), "color": color})
-        else:
-            r, h = s.size[0], s.size[1]
-            ent["cylinders"].append({"pose": _pose(s.pos_m, s.quat_wxyz),
-                                     "size": _size(np.array([2 * r, 2 * r, 2 * h])),
-                                     "bottom_scale": 1.0, "top_scale": 1.0, "color": color})
-            ent["spheres"] += [{"pose": _pose(end, s.quat_wxyz),
-                                "size": _size(np.full(3, 2 * r)), "color": color}
-                               for end in s.capsule_ends_m()]
-    return {"deletions": [], "entities": list(entities.values())}
-
-
-def _one_off_messages(result: TrialResult) -> list[Stamped]:
-    """Meta, push and scene at t = 0, the events, and the outcome at the end."""
+def _head_messages(result: TrialResult, verdict_rules: tuple[bool, int | None]) -> list[Stamped]:
+    """What a file cut anywhere still holds, all at log time 0: the outcome, meta, push, scene."""
     spec, ep, info = result.spec, result.episode, result.episode.info
-    in_place, required_steps = result.in_place, result.required_steps
+    in_place, required_steps = verdict_rules
     push = spec.push
+    v = verdict(result)
     meta = {
         "trial_id": spec.trial_id, "pushlab_version": pushlab.__version__,
         "spec": spec.to_dict(), "in_place": in_place, "required_steps": required_steps,
@@ -306,39 +257,67 @@ def _one_off_messages(result: TrialResult) -> list[Stamped]:
     push_msg = {"kind": push.kind, "direction_deg": push.direction_deg, "force_n": push.force_n,
                 "duration_s": push.duration_s, "start_s": push.start_s, "end_s": push.end_s,
                 "impulse_kgms": push.impulse_kgms, "unit": push.unit}
-    t_end = float(ep.time_s[-1]) + info.timestep_s if ep.n_steps else 0.0
-    msgs: list[Stamped] = [(0, "/pushlab/meta", meta), (0, "/pushlab/push", push_msg),
-                           (0, "/scene", scene_update(spec.variant))]
-    msgs += [(_ns(t), "/pushlab/events", {"time_s": t, "name": name, "data": data})
-             for t, name, data in ep.events]
-    msgs.append((_ns(t_end), "/pushlab/outcome",
-                 result.record | {"in_place": in_place, "unstable": ep.unstable}))
-    return sorted(((t, topic, _clean(m)) for t, topic, m in msgs), key=lambda m: m[0])
+    outcome = result.record | {"in_place": in_place, "unstable": ep.unstable,
+                               "verdict": v.text, "verdict_time_s": v.time_s}
+    msgs = [(0, "/pushlab/outcome", outcome), (0, "/pushlab/meta", meta),
+            (0, "/pushlab/push", push_msg), (0, "/scene", F.scene_update(spec.variant))]
+    return [(t, topic, _clean(m)) for t, topic, m in msgs]
+
+
+def _event_messages(result: TrialResult) -> list[Stamped]:
+    """The raw events and, as ``foxglove.Log``, their readable lines with the verdict."""
+    raw = [(F.ns(t), "/pushlab/events", _clean({"time_s": t, "name": name, "data": data}))
+           for t, name, data in result.episode.events]
+    logs = [(F.ns(x.time_s), "/events", F.log(F.ns(x.time_s), x.level, x.text, x.name))
+            for x in event_lines(result)]
+    return sorted(raw + logs, key=lambda m: m[0])
+
+
+def outcome_metadata(result: TrialResult) -> dict[str, str]:
+    """The verdict as the MCAP ``pushlab.outcome`` metadata record (strings only)."""
+    v, out = verdict(result), result.outcome
+    return {"trial_id": result.spec.trial_id, "recovered": str(out.recovered).lower(),
+            "failure_reason": out.failure_reason or "", "steps_taken": str(out.steps_taken),
+            "verdict": v.text, "verdict_time_s": f"{v.time_s:.3f}"}
 
 
 def _writer(stream: object) -> Writer:
-    w = Writer(stream, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD)
+    w = Writer(stream, chunk_size=1 << 30, compression=CompressionType.ZSTD)
     w.start(profile="", library=f"pushlab {pushlab.__version__}")
     return w
 
 
 def write_mcap(path: str | Path, result: TrialResult) -> Path:
-    """Write a finished trial to ``path`` (zstd chunks, JSON messages); returns the path."""
+    """Write a finished trial to ``path`` (zstd chunks of CHUNK_S, JSON messages), whole or
+    not at all; returns the path."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     ep = result.episode
-    with path.open("wb") as f:
+    bal = balance(ep, drawn_steps(ep, TF_RATE_HZ))
+    with whole_file(path) as tmp, tmp.open("wb") as f:
         w = _writer(f)
+        w.add_metadata("pushlab.outcome", outcome_metadata(result))
         channel = {topic: w.register_channel(topic, "json", w.register_schema(
             schema["title"], "jsonschema", json.dumps(schema, separators=(",", ":")).encode()))
             for topic, schema in TOPICS.items()}
         seq: Counter[str] = Counter()
-        stream = heapq.merge(_one_off_messages(result),
-                             _state_messages(ep), _tf_messages(ep), key=lambda m: m[0])
-        for t_ns, topic, msg in stream:
+
+        def add(t_ns: int, topic: str, msg: dict) -> None:
             w.add_message(channel[topic], log_time=t_ns, data=_encode(msg), publish_time=t_ns,
                           sequence=seq[topic])
             seq[topic] += 1
+
+        for m in _head_messages(result, verdict_rules_of(result.spec)):
+            add(*m)
+        w.flush()
+        chunk_ns, next_flush = F.ns(CHUNK_S), F.ns(CHUNK_S)
+        for t_ns, topic, msg in heapq.merge(
+                _event_messages(result), _state_messages(ep), _tf_messages(ep, bal.steps),
+                _plot_messages(result, bal.steps, bal.margin_m), marker_messages(result, bal),
+                key=lambda m: m[0]):
+            if t_ns >= next_flush:
+                w.flush()
+                next_flush = (t_ns // chunk_ns + 1) * chunk_ns
+            add(t_ns, topic, msg)
         w.finish()
     return path
 
@@ -414,6 +393,8 @@ def recover_mcap(src: str | Path, dst: str | Path) -> int:
                     channel_ids[rec.id] = w.register_channel(
                         rec.topic, rec.message_encoding, schema_ids[rec.schema_id],
                         dict(rec.metadata))
+                elif isinstance(rec, Metadata):
+                    w.add_metadata(rec.name, dict(rec.metadata))
                 elif isinstance(rec, Message):
                     w.add_message(channel_ids[rec.channel_id], log_time=rec.log_time,
                                   data=rec.data, publish_time=rec.publish_time,

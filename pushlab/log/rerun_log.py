@@ -26,35 +26,27 @@ from pushlab.log.geometry import (
     Shape,
     box_bottom_outline_m,
     shapes,
-    surface_along_m,
     wxyz_to_xyzw,
 )
+from pushlab.log.push_arrow import push_arrows
 from pushlab.log.story import event_lines, footsteps, verdict
+from pushlab.log.style import (
+    COLORS,
+    GRF_M_PER_WEIGHT,
+    LIFT_M,
+    MARKER_DIAMETER_M,
+    SIDE_COLORS,
+    TRAIL_EVERY,
+    TRAIL_S,
+)
 from pushlab.model.builder import load
-from pushlab.model.names import CHEST_SITE, JOINTS
-from pushlab.sim.queries import rotate_by_quats
+from pushlab.model.names import JOINTS
 from pushlab.sim.trial import TrialResult
 
 SPATIAL_RATE_HZ = 100.0
 TIMELINE = "sim_time"
-PUSH_ARROW_M = 0.45
-"""Drawn length of the push arrow (its label gives the force)."""
-PUSH_GAP_M = 0.02
-"""Gap between the push arrow's head and the body surface."""
-GRF_M_PER_WEIGHT = 0.6
-"""Drawn length of a ground reaction arrow carrying the whole body weight."""
-TRAIL_S = 2.0
-"""How much of the CoM's ground track the trail shows."""
-LIFT_M = 0.003
-"""Ground markers sit this far above the floor so they do not z-fight it."""
-
-SIDE_COLORS = ((60, 140, 255), (255, 90, 60))
-"""Left and right foot in the plots."""
 TORQUE_GROUP_ORDER = ("hip", "knee", "ankle", "toe", "waist", "shoulder", "elbow", "wrist", "neck")
 """Torque plots' tab order: the legs, which carry the balance, first."""
-COLORS = {"com": (255, 190, 0), "cop": (230, 30, 30), "capture_point": (30, 110, 255),
-          "support": (40, 190, 80), "grf": (255, 120, 0), "push": (230, 40, 200),
-          "aim": (150, 150, 150), "actual": (20, 20, 20), "soles": (210, 210, 210)}
 
 
 def _rgba8(rgba: np.ndarray) -> np.ndarray:
@@ -85,9 +77,9 @@ def _log_static(rec: rr.RecordingStream, variant: str) -> None:
                 static=True)
         else:
             rec.log(f"{B.BODIES}/{s.body}/{s.name}", _shape_archetype(s), static=True)
-    points = {"com": 0.035, "cop": 0.03, "capture_point": 0.03}
-    for name, radius in points.items():
-        rec.log(f"{B.BALANCE}/{name}", rr.Points3D.from_fields(radii=radius, colors=COLORS[name],
+    for name in ("com", "cop", "capture_point"):
+        rec.log(f"{B.BALANCE}/{name}", rr.Points3D.from_fields(
+            radii=MARKER_DIAMETER_M[name] / 2, colors=COLORS[name],
                                                                show_labels=False), static=True)
     lines = {"com_trail": ("com", 0.006), "com_plumb": ("com", 0.004),
              "support_polygon": ("support", 0.007), "soles": ("soles", 0.003)}
@@ -98,9 +90,9 @@ def _log_static(rec: rr.RecordingStream, variant: str) -> None:
     rec.log(f"{B.BALANCE}/grf", rr.Arrows3D.from_fields(radii=0.012, colors=COLORS["grf"]),
             static=True)
     rec.log(B.PUSH, rr.Arrows3D.from_fields(radii=0.02, colors=COLORS["push"]), static=True)
-    for kind, radius in (("aim", 0.03), ("capture_point", 0.025), ("actual", 0.03)):
+    for kind in ("aim", "capture_point", "actual"):
         rec.log(f"{B.FOOTSTEPS}/{kind}", rr.Points3D.from_fields(
-            radii=radius, colors=COLORS.get(kind, COLORS["capture_point"])), static=True)
+            radii=MARKER_DIAMETER_M[kind] / 2.5, colors=COLORS[kind]), static=True)
 
 
 def _on_ground(p: np.ndarray) -> np.ndarray:
@@ -124,30 +116,6 @@ def _strips(rec: rr.RecordingStream, path: str, time: list, strips: list[np.ndar
         np.array(keep, dtype=int)), strict=True)
 
 
-def _push_arrows(result: TrialResult, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                  np.ndarray]:
-    """(origins, vectors, frame mask): the push drawn along its force, its head a small gap
-    outside the body surface on the side the pusher stands."""
-    ep = result.episode
-    model, _ = load(result.spec.variant)
-    chest = model.site(CHEST_SITE)
-    thorax = int(chest.bodyid[0])
-    force = ep.push_force_n[steps]
-    mag = np.linalg.norm(force, axis=1)
-    on = mag > 0
-    solids = [s for s in shapes(result.spec.variant) if s.kind != "plane"]
-    origins, vectors = [], []
-    for k, f, m in zip(steps[on].tolist(), force[on], mag[on], strict=True):
-        unit = f / m
-        site = ep.xpos[k, thorax] + rotate_by_quats(ep.xquat[k, thorax][None], chest.pos)[0]
-        surface = surface_along_m(site, -unit, ep.xpos[k], ep.xquat[k], ep.info.body_names,
-                                  solids)
-        tip = surface - PUSH_GAP_M * unit
-        origins.append(tip - PUSH_ARROW_M * unit)
-        vectors.append(PUSH_ARROW_M * unit)
-    return np.reshape(origins, (-1, 3)), np.reshape(vectors, (-1, 3)), on
-
-
 def _log_world(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> None:
     ep, steps = result.episode, bal.steps
     time = [rr.TimeColumn(TIMELINE, duration=bal.time_s)]
@@ -162,7 +130,8 @@ def _log_world(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> No
     rec.send_columns(f"{B.BALANCE}/com", time, rr.Points3D.columns(positions=ground), strict=True)
     n_trail = max(2, round(TRAIL_S * SPATIAL_RATE_HZ))
     _strips(rec, f"{B.BALANCE}/com_trail", time,
-            [ground[max(0, i - n_trail):i + 1] for i in range(len(steps))])
+            [np.vstack([ground[max(0, i - n_trail):i:TRAIL_EVERY], ground[i:i + 1]])
+             for i in range(len(steps))])
     _strips(rec, f"{B.BALANCE}/com_plumb", time, list(np.stack([bal.com_m, ground], axis=1)))
     _optional_points(rec, f"{B.BALANCE}/cop", time, _on_ground(bal.cop_m))
     rec.send_columns(f"{B.BALANCE}/capture_point", time,
@@ -187,7 +156,7 @@ def _log_world(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> No
     rec.send_columns(f"{B.BALANCE}/grf", time, rr.Arrows3D.columns(
         origins=_on_ground(bal.foot_cop_m[loaded]), vectors=up).partition(loaded.sum(axis=1)),
         strict=True)
-    origins, vectors, on = _push_arrows(result, steps)
+    origins, vectors, on = push_arrows(result, steps)
     labels = [f"{f:.0f} N" for f in np.linalg.norm(ep.push_force_n[steps[on]], axis=1)]
     rec.send_columns(B.PUSH, time, rr.Arrows3D.columns(
         origins=origins, vectors=vectors, labels=labels).partition(on.astype(int)), strict=True)
