@@ -19,17 +19,21 @@ BODIES = "world/bodies"
 FOLLOW = "world/follow"
 """A frame at the pelvis's ground projection, unrotated: both 3D views are drawn in it, so
 their cameras follow the body's travel but not its sway or turn."""
-BALANCE = "world/balance"
+BALANCE = "world"
+"""Parent of the balance marks (DESIGN's paths): world/com (the CoM's ground projection),
+world/com_trail, world/com_plumb, world/cop, world/capture_point, world/support_polygon,
+world/soles, world/grf."""
+TOP_VIEW_MARKS = ("com", "com_trail", "cop", "capture_point", "support_polygon", "soles")
 FOOTSTEPS = "world/footsteps"
 PUSH = "world/push"
 PHASE = "phase"
 EVENTS = "events"
-PLOT_MARGIN = "plots/stability_margin"
-PLOT_HEIGHT = "plots/height"
-PLOT_SPEED = "plots/com_speed"
-PLOT_PUSH = "plots/push_force"
-PLOT_FEET = "plots/foot_force"
-PLOT_TORQUE = "plots/torque"
+PLOT_MARGIN = "metrics/stability_margin"
+PLOT_HEIGHT = "metrics/height"
+PLOT_SPEED = "metrics/com_speed"
+PLOT_PUSH = "metrics/push_force"
+PLOT_FEET = "metrics/foot_force"
+PLOT_TORQUE = "metrics/torque"
 
 EYE_DISTANCE_M = 2.3
 """Horizontal distance of the default camera from the pelvis's ground projection."""
@@ -68,8 +72,7 @@ def blueprint(pelvis_z_m: float, push_direction_deg: float,
     top = rrb.Spatial3DView(
         name="from above (+x up): CoM yellow, CoP red, capture point blue, support green",
         origin=FOLLOW,
-        contents=[f"/{BALANCE}/**", f"/{FOOTSTEPS}/**", f"- /{BALANCE}/grf",
-                  f"- /{BALANCE}/com_plumb"],
+        contents=[f"/{BALANCE}/{m}" for m in TOP_VIEW_MARKS] + [f"/{FOOTSTEPS}/**"],
         eye_controls=rrb.EyeControls3D(position=(-0.001, 0.0, TOP_VIEW_HEIGHT_M),
                                        look_target=(0.0, 0.0, 0.0), eye_up=(1, 0, 0)),
         line_grid=rrb.LineGrid3D(visible=True, spacing=0.1))

@@ -1,11 +1,13 @@
 """A finished trial as a Rerun recording (``.rrd``), logged in bulk with ``send_columns``.
 
 Entities (docs/recordings.md has the full reference): ``world/bodies/<body>`` (pose over
-time, its geoms as solid static children), ``world/balance/...`` (CoM ground marker, trail
-and plumb line, CoP, capture point, support polygon, ground reaction arrows),
+time, its geoms as solid static children), ``world/com`` (the CoM's ground projection) with
+``world/com_trail`` and ``world/com_plumb``, ``world/cop``, ``world/capture_point``,
+``world/support_polygon``, ``world/soles``, ``world/grf`` (ground reaction arrows),
 ``world/footsteps/...`` (aims, capture point at touchdown, actual steps), ``world/push``
-(arrow ending at the body surface), ``plots/...`` (one unit per plot), ``phase`` (a state
-track) and ``events`` (with the verdict). 3D data is decimated to SPATIAL_RATE_HZ, plots
+(arrow ending at the body surface), ``world/follow`` (the frame the cameras follow),
+``metrics/...`` (one unit per plot), ``phase`` (a state track) and ``events`` (with the
+verdict). 3D data is decimated to SPATIAL_RATE_HZ, plots
 are at the physics rate, on the ``sim_time`` timeline. The verdict is in the recording's
 name and its ``outcome`` property, sent before any data.
 """
