@@ -1,16 +1,23 @@
-"""MCAP logging: the outcome re-derived from the file alone, physics sanity, Foxglove, recovery."""
+"""MCAP logging: the outcome re-derived from the file alone, physics sanity, Foxglove
+(messages validated against Foxglove's published JSON schemas), markers, recovery."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import fields
 from pathlib import Path
 
+import jsonschema
 import mujoco
 import numpy as np
 import pytest
 from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
 
+import pushlab.log.mcap_log as mcap_log
+from pushlab.log.foxglove_layout import layout
 from pushlab.log.mcap_log import (
+    CHUNK_S,
     TF_RATE_HZ,
     TOPICS,
     McapLog,
@@ -19,6 +26,7 @@ from pushlab.log.mcap_log import (
     trace_from_mcap,
     write_mcap,
 )
+from pushlab.log.style import LIFT_M
 from pushlab.model.builder import load
 from pushlab.sim.outcome import Outcome, classify
 from pushlab.sim.push import PushSpec
@@ -26,6 +34,9 @@ from pushlab.trials.run import TrialResult, run_trial
 from pushlab.trials.spec import TrialSpec
 
 MAX_BYTES = 10 * 1024 * 1024
+FOXGLOVE_SCHEMAS = Path(__file__).parent / "data" / "foxglove_schemas"
+"""Foxglove's published JSON schemas (npm @foxglove/schemas 2.1.0, dist/jsonschema)."""
+LAYOUT = Path(__file__).parents[1] / "docs" / "foxglove-layout.json"
 
 
 @pytest.fixture(scope="module")
@@ -45,22 +56,12 @@ def fallen(tmp_path_factory: pytest.TempPathFactory) -> tuple[TrialResult, Path,
 
 
 def _conforms(value: object, schema: dict) -> bool:
-    """Enough JSON-schema to check our messages: types, required keys, anyOf, enum."""
-    if "anyOf" in schema:
-        return any(_conforms(value, s) for s in schema["anyOf"])
-    if "enum" in schema and value not in schema["enum"]:
-        return False
-    kind = schema.get("type")
-    if kind == "object":
-        props = schema.get("properties", {})
-        return (isinstance(value, dict) and all(k in value for k in schema.get("required", []))
-                and all(_conforms(value[k], s) for k, s in props.items() if k in value))
-    if kind == "array":
-        return isinstance(value, list) and all(_conforms(v, schema["items"]) for v in value)
-    if kind is None or isinstance(value, bool):
-        return kind in (None, "boolean")
-    checks = {"number": (int, float), "integer": int, "string": str, "null": type(None)}
-    return isinstance(value, checks.get(kind, ()))
+    return jsonschema.Draft7Validator(schema).is_valid(value)
+
+
+def _published(name: str) -> jsonschema.Draft7Validator:
+    """Foxglove's own schema of ``foxglove.<name>``."""
+    return jsonschema.Draft7Validator(json.loads((FOXGLOVE_SCHEMAS / f"{name}.json").read_text()))
 
 
 @pytest.mark.parametrize("which", ["recovered", "fallen"])
@@ -143,23 +144,196 @@ def test_foxglove_channels(recovered: tuple) -> None:
     assert len(head["cylinders"]) == 1 and len(head["spheres"]) == 3  # neck capsule + skull
 
 
-def test_truncated_file_is_recovered(recovered: tuple, tmp_path: Path) -> None:
-    _, path, log = recovered
+def _cut_and_recover(path: Path, tmp_path: Path, fraction: float) -> tuple[Path, int]:
     data = path.read_bytes()
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(data[: int(0.6 * len(data))])
+    cut.write_bytes(data[: int(fraction * len(data))])
     fixed = tmp_path / "fixed.mcap"
-    n = recover_mcap(cut, fixed)
+    return fixed, recover_mcap(cut, fixed)
+
+
+def test_file_cut_at_60_percent_keeps_its_outcome_and_most_messages(recovered: tuple,
+                                                                     tmp_path: Path) -> None:
+    _, path, log = recovered
+    fixed, n = _cut_and_recover(path, tmp_path, 0.6)
     with fixed.open("rb") as f:
         reader = make_reader(f)
         assert reader.get_summary() is not None
         topics = [channel.topic for _, channel, _ in reader.iter_messages()]
+        (meta,) = list(reader.iter_metadata())
     assert len(topics) == n
-    n_states = topics.count("/pushlab/state")
-    assert 0.3 * len(log.messages["/pushlab/state"]) < n_states
-    assert {"/pushlab/meta", "/pushlab/push", "/scene"} <= set(topics)
-    assert "/pushlab/outcome" not in topics
-    assert len(trace_from_mcap(fixed).time_s) == n_states
+    assert n >= 0.55 * sum(len(m) for m in log.messages.values())
+    assert {"/pushlab/outcome", "/pushlab/meta", "/pushlab/push", "/scene"} <= set(topics)
+    assert read_mcap(fixed).messages["/pushlab/outcome"][0]["recovered"] is True
+    assert meta.name == "pushlab.outcome" and meta.metadata["recovered"] == "true"
+    assert len(trace_from_mcap(fixed).time_s) == topics.count("/pushlab/state")
+
+
+@pytest.mark.parametrize("which", ["recovered", "fallen"])
+def test_cut_file_loses_only_the_chunk_being_written(which: str, tmp_path: Path,
+                                                     request: pytest.FixtureRequest) -> None:
+    """Wherever the file is cut, every message logged before the cut chunk survives, and the
+    outcome and metadata (written first) always do."""
+    _, path, log = request.getfixturevalue(which)
+    with path.open("rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    all_times = sorted(t for times in log.log_time_ns.values() for t in times)
+    for fraction in (0.3, 0.6, 0.9):
+        cut_at = int(fraction * path.stat().st_size)
+        torn = next((c for c in chunks if c.chunk_start_offset + c.chunk_length > cut_at), None)
+        kept_before = torn.message_start_time if torn else all_times[-1] + 1  # cut in summary
+        if torn:
+            assert torn.message_end_time - torn.message_start_time < CHUNK_S * 1e9
+        fixed, n = _cut_and_recover(path, tmp_path, fraction)
+        assert n >= sum(t < kept_before for t in all_times)
+        assert "/pushlab/outcome" in read_mcap(fixed).messages
+
+
+def test_outcome_and_meta_come_first_in_the_file(fallen: tuple) -> None:
+    res, path, _ = fallen
+    with path.open("rb") as f:
+        topics = []
+        for rec in StreamReader(f).records:
+            if type(rec).__name__ == "Channel":
+                topics.append(rec.topic)
+            if type(rec).__name__ == "Metadata":
+                assert not topics  # before any channel, hence before any message
+                assert rec.metadata["failure_reason"] == res.outcome.failure_reason
+    assert topics[0] == "/pushlab/outcome"
+    (outcome,) = read_mcap(path).messages["/pushlab/outcome"]
+    assert outcome["recovered"] is False and outcome["verdict"].startswith("FELL")
+
+
+def test_killed_writer_leaves_no_file(recovered: tuple, tmp_path: Path,
+                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    res, _, _ = recovered
+    calls = {"n": 0}
+    real = mcap_log._encode
+
+    def dies(msg: dict) -> bytes:
+        calls["n"] += 1
+        if calls["n"] > 500:
+            raise KeyboardInterrupt
+        return real(msg)
+
+    monkeypatch.setattr(mcap_log, "_encode", dies)
+    with pytest.raises(KeyboardInterrupt):
+        write_mcap(tmp_path / "x.mcap", res)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("which", ["recovered", "fallen"])
+def test_every_foxglove_message_validates_against_foxglove_schemas(
+        which: str, request: pytest.FixtureRequest) -> None:
+    _, _, log = request.getfixturevalue(which)
+    checked = set()
+    for topic, msgs in log.messages.items():
+        own = jsonschema.Draft7Validator(TOPICS[topic])
+        name = log.schema_names[topic]
+        published = _published(name.removeprefix("foxglove.")) if name.startswith("foxglove.") else None
+        for m in msgs if published else msgs[::50]:
+            own.validate(m)
+            if published:
+                published.validate(m)
+                checked.add(name)
+    assert checked == {"foxglove.SceneUpdate", "foxglove.FrameTransforms", "foxglove.Log"}
+
+
+def _entities(msgs: list[dict], entity_id: str) -> list[dict | None]:
+    """Per SceneUpdate, the entity with this id (None when the message deletes it)."""
+    out = []
+    for m in msgs:
+        ent = [e for e in m["entities"] if e["id"] == entity_id]
+        out.append(ent[0] if ent else None)
+        assert ent or any(d["id"] == entity_id for d in m["deletions"]) or entity_id == "push"
+    return out
+
+
+def _state_at(log: McapLog, t_ns: int) -> dict:
+    k = int(np.searchsorted(log.log_time_ns["/pushlab/state"], t_ns))
+    return log.messages["/pushlab/state"][k]
+
+
+def test_balance_markers_sit_on_the_ground_under_the_physics(recovered: tuple) -> None:
+    """The CoM marker is the CoM's ground projection, the CoP marker the logged CoP; the
+    support polygon exists exactly when a contact is loaded."""
+    _, _, log = recovered
+    msgs, times = log.messages["/markers/balance"], log.log_time_ns["/markers/balance"]
+    assert len(msgs) == pytest.approx(len(log.messages["/tf"]), abs=1)
+    for m, t_ns, com, cop in zip(msgs[::37], times[::37], _entities(msgs, "com")[::37],
+                                 _entities(msgs, "cop")[::37], strict=True):
+        state = _state_at(log, t_ns)
+        marker = com["spheres"][0]["pose"]["position"]
+        assert [marker["x"], marker["y"], marker["z"]] == pytest.approx(
+            [*state["com_m"][:2], LIFT_M], abs=1e-6)
+        if state["cop_m"] is None:
+            assert cop is None
+        else:
+            p = cop["spheres"][0]["pose"]["position"]
+            assert [p["x"], p["y"]] == pytest.approx(state["cop_m"][:2], abs=1e-5)
+        assert ("support_polygon" in {e["id"] for e in m["entities"]}) == any(
+            c["normal_force_n"] > 1.0 for c in state["contacts"])
+
+
+def test_push_arrow_only_during_the_push_along_the_force(recovered: tuple) -> None:
+    res, _, log = recovered
+    push = res.spec.push
+    shown = []
+    for m, t_ns in zip(log.messages["/markers/forces"], log.log_time_ns["/markers/forces"],
+                       strict=True):
+        (arrow,) = [e for e in m["entities"] if e["id"] == "push"] or [None]
+        if arrow is None:
+            continue
+        shown.append(t_ns)
+        q = arrow["arrows"][0]["pose"]["orientation"]
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, np.array([q["w"], q["x"], q["y"], q["z"]]))
+        assert rot.reshape(3, 3)[:, 0] == pytest.approx(push.unit, abs=1e-5)  # +x along force
+    assert len(shown) == round(push.duration_s * TF_RATE_HZ)
+    assert min(shown) >= push.start_s * 1e9 - 1 and max(shown) < push.end_s * 1e9
+
+
+def test_events_are_foxglove_logs_ending_with_the_verdict(fallen: tuple) -> None:
+    res, _, log = fallen
+    logs = log.messages["/events"]
+    assert log.schema_names["/events"] == "foxglove.Log"
+    verdict = logs[-1]
+    assert verdict["name"] == "verdict" and verdict["level"] == 4  # ERROR
+    assert res.outcome.failure_reason.replace("_", " ") in verdict["message"]
+    assert {e["name"] for e in logs} >= {"push_start", "push_end", "verdict"}
+
+
+def test_plots_topic_matches_the_state(recovered: tuple) -> None:
+    _, _, log = recovered
+    plots = log.messages["/plots"]
+    for p, t_ns in zip(plots[::53], log.log_time_ns["/plots"][::53], strict=True):
+        state = _state_at(log, t_ns)
+        assert p["com_height_m"] == pytest.approx(state["com_m"][2], abs=1e-6)
+        assert p["foot_force_n"]["left"] + p["foot_force_n"]["right"] == pytest.approx(
+            sum(c["normal_force_n"] for c in state["contacts"]), abs=0.5)
+    # standing still at the end, the capture point is inside the support polygon
+    assert plots[-1]["stability_margin_m"] > 0.0
+
+
+def _paths(node: object) -> list[str]:
+    if isinstance(node, dict):
+        return [v for k, x in node.items() for v in ([x] if k == "value" else _paths(x))]
+    if isinstance(node, list):
+        return [v for x in node for v in _paths(x)]
+    return []
+
+
+def test_shipped_foxglove_layout_plots_fields_the_file_has(recovered: tuple) -> None:
+    _, _, log = recovered
+    assert json.loads(LAYOUT.read_text()) == layout()
+    for path in _paths(layout()["configById"]):
+        topic, *fields_ = path.split(".")
+        value: object = log.messages[topic][0]
+        for f in fields_:
+            value = value[f]  # type: ignore[index]
+        assert isinstance(value, int | float | str)
+    for panel in layout()["configById"].values():
+        assert set(panel.get("topics", {})) <= set(TOPICS)  # channels every file declares
 
 
 def test_scene_placed_by_tf_matches_mujoco_geoms(recovered: tuple) -> None:
@@ -186,4 +360,6 @@ def test_scene_placed_by_tf_matches_mujoco_geoms(recovered: tuple) -> None:
     want = data.geom_xpos[boxes_capsules]
     assert len(centers) == len(want)
     dist = np.linalg.norm(np.array(centers)[:, None] - want[None], axis=2).min(axis=1)
-    assert dist.max() < 1e-4
+    # qpos is logged to _DP_QPOS decimals: half a unit of the last one on each of about six
+    # joints along a chain, with lever arms under 1.5 m
+    assert dist.max() < 6 * 0.5 * 10.0 ** -mcap_log._DP_QPOS * 1.5

@@ -27,7 +27,7 @@ from pushlab.log.style import (
     TRAIL_EVERY,
     TRAIL_S,
 )
-from pushlab.sim.trial import TrialResult
+from pushlab.trials.run import TrialResult
 
 MARKER_TOPICS = ("/markers/balance", "/markers/forces", "/markers/footsteps")
 

@@ -34,7 +34,6 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 import pushlab
-from pushlab.control.registry import make_strategy
 from pushlab.log import foxglove as F
 from pushlab.log.balance import balance, cop_per_step, drawn_steps, foot_load
 from pushlab.log.files import whole_file
@@ -45,7 +44,7 @@ from pushlab.model.builder import load
 from pushlab.model.names import JOINTS
 from pushlab.sim.episode import Episode
 from pushlab.sim.outcome import Trace
-from pushlab.sim.trial import TrialResult, TrialSpec, stance_pose
+from pushlab.trials.run import TrialResult
 
 CHUNK_S = 0.5
 """Simulated time per chunk: a file cut anywhere loses at most the chunk being written."""
@@ -99,7 +98,7 @@ PLOTS_SCHEMA = obj(
 OUTCOME_SCHEMA = obj("pushlab.Outcome", trial_id=STR, recovered=BOOL,
                       failure_reason=nullable(STR), steps_taken=INT, in_place=BOOL,
                       unstable=BOOL) | {
-    "description": "The trial record (pushlab.sim.trial.trial_record) plus in_place and "
+    "description": "The trial record (pushlab.trials.run.trial_record) plus in_place and "
                    "unstable; only the listed keys are required."}
 
 TOPICS: dict[str, dict] = {
@@ -141,12 +140,6 @@ def _clean(x: object) -> object:
 
 def _encode(msg: dict) -> bytes:
     return orjson.dumps(msg, option=orjson.OPT_SERIALIZE_NUMPY)
-
-
-def verdict_rules_of(spec: TrialSpec) -> tuple[bool, int | None]:
-    """The trial strategy's ``in_place`` flag and its ``required_steps``."""
-    strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
-    return bool(strategy.in_place), strategy.required_steps
 
 
 def _state_messages(ep: Episode) -> Iterator[Stamped]:
@@ -232,10 +225,10 @@ def _plot_messages(result: TrialResult, steps: np.ndarray, margin_m: np.ndarray)
             "phase": ep.phases[ep.phase_id[k]]}
 
 
-def _head_messages(result: TrialResult, verdict_rules: tuple[bool, int | None]) -> list[Stamped]:
+def _head_messages(result: TrialResult) -> list[Stamped]:
     """What a file cut anywhere still holds, all at log time 0: the outcome, meta, push, scene."""
     spec, ep, info = result.spec, result.episode, result.episode.info
-    in_place, required_steps = verdict_rules
+    in_place, required_steps = result.in_place, result.required_steps
     push = spec.push
     v = verdict(result)
     meta = {
@@ -306,7 +299,7 @@ def write_mcap(path: str | Path, result: TrialResult) -> Path:
                           sequence=seq[topic])
             seq[topic] += 1
 
-        for m in _head_messages(result, verdict_rules_of(result.spec)):
+        for m in _head_messages(result):
             add(*m)
         w.flush()
         chunk_ns, next_flush = F.ns(CHUNK_S), F.ns(CHUNK_S)

@@ -8,7 +8,7 @@ from pushlab.log.geometry import shapes, surface_along_m
 from pushlab.model.builder import load
 from pushlab.model.names import CHEST_SITE
 from pushlab.sim.queries import rotate_by_quats
-from pushlab.sim.trial import TrialResult
+from pushlab.trials.run import TrialResult
 
 PUSH_ARROW_M = 0.45
 """Drawn length of the push arrow (its label gives the force)."""

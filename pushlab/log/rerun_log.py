@@ -43,7 +43,7 @@ from pushlab.log.style import (
 )
 from pushlab.model.builder import load
 from pushlab.model.names import JOINTS
-from pushlab.sim.trial import TrialResult
+from pushlab.trials.run import TrialResult
 
 SPATIAL_RATE_HZ = 100.0
 TIMELINE = "sim_time"

@@ -16,7 +16,7 @@ import numpy as np
 
 from pushlab.sim.outcome import PELVIS_LOW_FRACTION
 from pushlab.sim.queries import capture_point
-from pushlab.sim.trial import TrialResult
+from pushlab.trials.run import TrialResult
 
 _DECIMALS = 3
 
