@@ -19,8 +19,11 @@ from pushlab.sim.push import PushSpec, apply_push
 from pushlab.sim.state import SimState
 from pushlab.sim.strategy import Strategy
 
-FALL_TAIL_S = 0.3
-"""How long a trial goes on after a fall is certain (for the recording), then stops."""
+FALL_TAIL_S = 1.0
+"""How long a trial goes on after a fall is certain, then stops: long enough for a recording
+to show the collapse (measured on 6 falls: every body slower than 0.1 m/s 0.6-2.6 s after the
+fall is certain, one still moving at 4 s), not so long that failing trials cost much
+(docs/lab-notes.md, "Fall tail"). The verdict is known at the fall; the tail only records."""
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 """The state vector a trial starts from (``mj_getState``/``mj_setState``)."""
 
