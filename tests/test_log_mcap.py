@@ -26,7 +26,7 @@ from pushlab.log.mcap_log import (
     trace_from_mcap,
     write_mcap,
 )
-from pushlab.log.style import LIFT_M
+from pushlab.log.style import MARKER_Z_M
 from pushlab.model.builder import load
 from pushlab.sim.outcome import Outcome, classify
 from pushlab.sim.push import PushSpec
@@ -265,7 +265,7 @@ def test_balance_markers_sit_on_the_ground_under_the_physics(recovered: tuple) -
         state = _state_at(log, t_ns)
         marker = com["spheres"][0]["pose"]["position"]
         assert [marker["x"], marker["y"], marker["z"]] == pytest.approx(
-            [*state["com_m"][:2], LIFT_M], abs=1e-6)
+            [*state["com_m"][:2], MARKER_Z_M["com"]], abs=1e-6)
         if state["cop_m"] is None:
             assert cop is None
         else:

@@ -19,7 +19,7 @@ from rerun.components import FillMode
 from pushlab.log.geometry import inside_body, shapes
 from pushlab.log.push_arrow import PUSH_GAP_M
 from pushlab.log.rerun_log import SPATIAL_RATE_HZ, recording_name, rrd_entity_paths, write_rrd
-from pushlab.log.style import LIFT_M
+from pushlab.log.style import MARKER_Z_M
 from pushlab.sim.push import PushSpec
 from pushlab.trials.run import TrialResult, run_trial
 from pushlab.trials.spec import TrialSpec
@@ -121,7 +121,7 @@ def test_com_marker_is_the_ground_projection(rrd: tuple) -> None:
     marks = np.array([row[0] for row in _rows(path, "/world/com", "Points3D:positions")])
     steps = np.arange(0, ep.n_steps, round(1 / (SPATIAL_RATE_HZ * ep.info.timestep_s)))
     assert marks[:, :2] == pytest.approx(ep.com_m[steps, :2], abs=1e-5)
-    assert marks[:, 2] == pytest.approx(LIFT_M)
+    assert marks[:, 2] == pytest.approx(MARKER_Z_M["com"])
     follow = np.array([row[0] for row in _rows(path, "/world/follow",
                                                "Transform3D:translation")])
     assert follow[:, :2] == pytest.approx(ep.xpos[steps, ep.info.pelvis_body, :2], abs=1e-5)

@@ -35,7 +35,7 @@ PLOT_PUSH = "metrics/push_force"
 PLOT_FEET = "metrics/foot_force"
 PLOT_TORQUE = "metrics/torque"
 
-EYE_DISTANCE_M = 2.3
+EYE_DISTANCE_M = 2.1
 """Horizontal distance of the default camera from the pelvis's ground projection."""
 EYE_HEIGHT_M = 0.45
 """Camera height above the point it looks at (90 % of the standing pelvis height, about mid-body)."""
@@ -69,12 +69,15 @@ def blueprint(pelvis_z_m: float, push_direction_deg: float,
         contents=[f"/{WORLD}/**", f"- /{BALANCE}/soles"],
         eye_controls=rrb.EyeControls3D(position=eye, look_target=target, eye_up=(0, 0, 1)),
         line_grid=rrb.LineGrid3D(visible=False))
+    a = math.radians(push_direction_deg)
+    up = (-math.sin(a), math.cos(a), 0.0)  # the push points right, along the wide side
     top = rrb.Spatial3DView(
-        name="from above (+x up): CoM yellow, CoP red, capture point blue, support green",
-        origin=FOLLOW,
+        name="from above, push to the right: CoM yellow, CoP red, capture point blue, "
+             "support green", origin=FOLLOW,
         contents=[f"/{BALANCE}/{m}" for m in TOP_VIEW_MARKS] + [f"/{FOOTSTEPS}/**"],
-        eye_controls=rrb.EyeControls3D(position=(-0.001, 0.0, TOP_VIEW_HEIGHT_M),
-                                       look_target=(0.0, 0.0, 0.0), eye_up=(1, 0, 0)),
+        eye_controls=rrb.EyeControls3D(position=(-0.001 * up[0], -0.001 * up[1],
+                                                 TOP_VIEW_HEIGHT_M),
+                                       look_target=(0.0, 0.0, 0.0), eye_up=up),
         line_grid=rrb.LineGrid3D(visible=True, spacing=0.1))
     torques = rrb.Tabs(*[_plot(f"{PLOT_TORQUE}/{g}", f"{g} torque", "N·m")
                          for g in torque_groups], name="joint torques")

@@ -24,8 +24,11 @@ from pushlab.log.style import (
     GRF_M_PER_WEIGHT,
     LIFT_M,
     MARKER_DIAMETER_M,
+    MARKER_Z_M,
+    STEP_COLOR,
     TRAIL_EVERY,
     TRAIL_S,
+    on_ground,
 )
 from pushlab.trials.run import TrialResult
 
@@ -34,31 +37,27 @@ MARKER_TOPICS = ("/markers/balance", "/markers/forces", "/markers/footsteps")
 Stamped = tuple[int, str, dict]
 
 
-def _ground(p: np.ndarray) -> np.ndarray:
-    out = np.array(p, dtype=float)
-    out[..., 2] = LIFT_M
-    return out
-
-
 def _update(entities: list[dict] | None = None, deletions: list[dict] | None = None) -> dict:
     return {"deletions": deletions or [], "entities": entities or []}
 
 
 def _balance(i: int, t_ns: int, bal: Balance, trail_n: int) -> dict:
-    com = _ground(bal.com_m[i])
-    trail = _ground(np.vstack([bal.com_m[max(0, i - trail_n):i:TRAIL_EVERY], bal.com_m[i:i + 1]]))
+    com = on_ground(bal.com_m[i], MARKER_Z_M["com"])
+    trail = on_ground(np.vstack([bal.com_m[max(0, i - trail_n):i:TRAIL_EVERY],
+                                 bal.com_m[i:i + 1]]))
     entities = [F.entity(
         "com", t_ns, spheres=[F.sphere(com, MARKER_DIAMETER_M["com"], COLORS["com"])],
         lines=[F.line(trail, COLORS["com"], 0.01),
                F.line(np.array([bal.com_m[i], com]), COLORS["com"], 0.006)]),
         F.entity("capture_point", t_ns, spheres=[F.sphere(
-            _ground(bal.capture_point_m[i]), MARKER_DIAMETER_M["capture_point"],
+            on_ground(bal.capture_point_m[i], MARKER_Z_M["capture_point"]),
+            MARKER_DIAMETER_M["capture_point"],
             COLORS["capture_point"])])]
     deletions = []
     cop = bal.cop_m[i]
     if np.isfinite(cop).all():
         entities.append(F.entity("cop", t_ns, spheres=[F.sphere(
-            _ground(cop), MARKER_DIAMETER_M["cop"], COLORS["cop"])]))
+            on_ground(cop, MARKER_Z_M["cop"]), MARKER_DIAMETER_M["cop"], COLORS["cop"])]))
     else:
         deletions.append(F.deletion("cop", t_ns))
     poly = bal.support[i]
@@ -73,7 +72,7 @@ def _balance(i: int, t_ns: int, bal: Balance, trail_n: int) -> dict:
 
 
 def _contact_arrows(i: int, bal: Balance, weight_n: float) -> list[dict]:
-    return [F.arrow(_ground(bal.foot_cop_m[i, s]),
+    return [F.arrow(on_ground(bal.foot_cop_m[i, s]),
                     np.array([0.0, 0.0, bal.foot_force_n[i, s] / weight_n * GRF_M_PER_WEIGHT]),
                     COLORS["grf"], 0.02)
             for s in (0, 1)
@@ -110,7 +109,7 @@ def marker_messages(result: TrialResult, bal: Balance) -> Iterator[Stamped]:
             marks = steps_by_time[:due]
             yield t_ns, "/markers/footsteps", _update([F.entity(
                 "footsteps", t_ns,
-                spheres=[F.sphere(_ground(f.position_m), MARKER_DIAMETER_M["aim"] * 0.8,
-                                  COLORS[f.kind]) for f in marks],
-                texts=[F.text(_ground(f.position_m) + np.array([0, 0, 0.05]), f.label,
-                              COLORS[f.kind]) for f in marks])])
+                spheres=[F.sphere(on_ground(f.position_m), MARKER_DIAMETER_M["aim"] * 0.8,
+                                  COLORS[STEP_COLOR[f.kind]]) for f in marks],
+                texts=[F.text(on_ground(f.position_m) + np.array([0, 0, 0.05]), f.label,
+                              COLORS[STEP_COLOR[f.kind]]) for f in marks])])

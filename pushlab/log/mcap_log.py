@@ -40,8 +40,7 @@ from pushlab.log.files import whole_file
 from pushlab.log.foxglove import BOOL, INT, NUM, STR, arr, nullable, obj
 from pushlab.log.markers import MARKER_TOPICS, marker_messages
 from pushlab.log.story import event_lines, verdict
-from pushlab.model.builder import load
-from pushlab.model.names import JOINTS
+from pushlab.log.style import torque_groups
 from pushlab.sim.episode import Episode
 from pushlab.sim.outcome import Trace
 from pushlab.trials.run import TrialResult
@@ -195,14 +194,6 @@ def _tf_messages(ep: Episode, steps: np.ndarray) -> Iterator[Stamped]:
             for b, name in bodies]}
 
 
-def _torque_groups(variant: str) -> dict[str, list[tuple[str, int]]]:
-    model, _ = load(variant)
-    groups: dict[str, list[tuple[str, int]]] = {}
-    for j in JOINTS:
-        groups.setdefault(j.group, []).append((j.name, int(model.actuator(j.name).id)))
-    return groups
-
-
 def _plot_messages(result: TrialResult, steps: np.ndarray, margin_m: np.ndarray) -> Iterator[Stamped]:
     """``pushlab.Plots`` at the drawn ``steps``: one number per field, its unit in its name."""
     ep = result.episode
@@ -213,7 +204,7 @@ def _plot_messages(result: TrialResult, steps: np.ndarray, margin_m: np.ndarray)
     cols = {k: _floats(v, _DP).tolist() for k, v in cols.items()}
     margin = [None if not math.isfinite(m) else round(m, _DP) for m in margin_m.tolist()]
     left, right = _floats(feet[steps], _DP_FORCE).T.tolist()
-    groups = _torque_groups(result.spec.variant)
+    groups = torque_groups(result.spec.variant)
     tau = _floats(ep.ctrl[steps], _DP_FORCE).tolist()
     for i, k in enumerate(steps.tolist()):
         t = float(ep.time_s[k])

@@ -37,18 +37,18 @@ from pushlab.log.style import (
     GRF_M_PER_WEIGHT,
     LIFT_M,
     MARKER_DIAMETER_M,
+    MARKER_Z_M,
     SIDE_COLORS,
+    STEP_COLOR,
     TRAIL_EVERY,
     TRAIL_S,
+    on_ground,
+    torque_groups,
 )
-from pushlab.model.builder import load
-from pushlab.model.names import JOINTS
 from pushlab.trials.run import TrialResult
 
 SPATIAL_RATE_HZ = 100.0
 TIMELINE = "sim_time"
-TORQUE_GROUP_ORDER = ("hip", "knee", "ankle", "toe", "waist", "shoulder", "elbow", "wrist", "neck")
-"""Torque plots' tab order: the legs, which carry the balance, first."""
 
 
 def _rgba8(rgba: np.ndarray) -> np.ndarray:
@@ -94,13 +94,7 @@ def _log_static(rec: rr.RecordingStream, variant: str) -> None:
     rec.log(B.PUSH, rr.Arrows3D.from_fields(radii=0.02, colors=COLORS["push"]), static=True)
     for kind in ("aim", "capture_point", "actual"):
         rec.log(f"{B.FOOTSTEPS}/{kind}", rr.Points3D.from_fields(
-            radii=MARKER_DIAMETER_M[kind] / 2.5, colors=COLORS[kind]), static=True)
-
-
-def _on_ground(p: np.ndarray) -> np.ndarray:
-    out = np.array(p, dtype=float)
-    out[..., 2] = LIFT_M
-    return out
+            radii=MARKER_DIAMETER_M["aim"] / 2.5, colors=COLORS[STEP_COLOR[kind]]), static=True)
 
 
 def _optional_points(rec: rr.RecordingStream, path: str, time: list, pts: np.ndarray) -> None:
@@ -128,16 +122,18 @@ def _log_world(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> No
     follow = np.zeros((len(steps), 3))
     follow[:, :2] = ep.xpos[steps, ep.info.pelvis_body, :2]
     rec.send_columns(B.FOLLOW, time, rr.Transform3D.columns(translation=follow), strict=True)
-    ground = _on_ground(bal.com_m)
+    ground = on_ground(bal.com_m, MARKER_Z_M["com"])
     rec.send_columns(f"{B.BALANCE}/com", time, rr.Points3D.columns(positions=ground), strict=True)
     n_trail = max(2, round(TRAIL_S * SPATIAL_RATE_HZ))
     _strips(rec, f"{B.BALANCE}/com_trail", time,
             [np.vstack([ground[max(0, i - n_trail):i:TRAIL_EVERY], ground[i:i + 1]])
              for i in range(len(steps))])
     _strips(rec, f"{B.BALANCE}/com_plumb", time, list(np.stack([bal.com_m, ground], axis=1)))
-    _optional_points(rec, f"{B.BALANCE}/cop", time, _on_ground(bal.cop_m))
+    _optional_points(rec, f"{B.BALANCE}/cop", time, on_ground(bal.cop_m, MARKER_Z_M["cop"]))
     rec.send_columns(f"{B.BALANCE}/capture_point", time,
-                     rr.Points3D.columns(positions=_on_ground(bal.capture_point_m)), strict=True)
+                     rr.Points3D.columns(positions=on_ground(bal.capture_point_m,
+                                                             MARKER_Z_M["capture_point"])),
+                     strict=True)
     _strips(rec, f"{B.BALANCE}/support_polygon", time,
             [np.column_stack([np.vstack([p, p[:1]]), np.full(len(p) + 1, LIFT_M)])
              if len(p) > 2 else np.column_stack([p, np.full(len(p), LIFT_M)])
@@ -156,7 +152,7 @@ def _log_world(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> No
     up = np.zeros((int(loaded.sum()), 3))
     up[:, 2] = bal.foot_force_n[loaded] / weight_n * GRF_M_PER_WEIGHT
     rec.send_columns(f"{B.BALANCE}/grf", time, rr.Arrows3D.columns(
-        origins=_on_ground(bal.foot_cop_m[loaded]), vectors=up).partition(loaded.sum(axis=1)),
+        origins=on_ground(bal.foot_cop_m[loaded]), vectors=up).partition(loaded.sum(axis=1)),
         strict=True)
     origins, vectors, on = push_arrows(result, steps)
     labels = [f"{f:.0f} N" for f in np.linalg.norm(ep.push_force_n[steps[on]], axis=1)]
@@ -171,18 +167,9 @@ def _log_footsteps(rec: rr.RecordingStream, result: TrialResult) -> None:
         seen.setdefault(f.kind, []).append(f)
         rec.set_time(TIMELINE, duration=f.time_s)
         rec.log(f"{B.FOOTSTEPS}/{f.kind}", rr.Points3D(
-            positions=[_on_ground(s.position_m) for s in seen[f.kind]],
-            labels=[s.label for s in seen[f.kind]], show_labels=True))
+            positions=[on_ground(s.position_m) for s in seen[f.kind]],
+            labels=[s.label for s in seen[f.kind]], show_labels=f.kind == "actual"))
     rec.reset_time()
-
-
-def _torque_groups(variant: str) -> dict[str, list[tuple[str, int]]]:
-    """Joint group (hip, knee, ...) -> its joints' (name, actuator index)."""
-    model, _ = load(variant)
-    groups: dict[str, list[tuple[str, int]]] = {g: [] for g in TORQUE_GROUP_ORDER}
-    for j in JOINTS:
-        groups.setdefault(j.group, []).append((j.name, int(model.actuator(j.name).id)))
-    return {g: joints for g, joints in groups.items() if joints}
 
 
 def _series(rec: rr.RecordingStream, path: str, name: str, time_s: np.ndarray,
@@ -209,7 +196,7 @@ def _log_plots(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> No
     forces, _ = foot_load(ep)
     for s, side in enumerate(("left", "right")):
         _series(rec, f"{B.PLOT_FEET}/{side}", f"{side} foot", t, forces[:, s], SIDE_COLORS[s])
-    for group, joints in _torque_groups(result.spec.variant).items():
+    for group, joints in torque_groups(result.spec.variant).items():
         path = f"{B.PLOT_TORQUE}/{group}"
         rec.log(path, rr.SeriesLines(names=[n for n, _ in joints]), static=True)
         tau = ep.ctrl[:, [a for _, a in joints]]
@@ -241,7 +228,7 @@ def write_rrd(path: str | Path, result: TrialResult) -> Path:
     returns the path."""
     path = Path(path)
     spec, ep = result.spec, result.episode
-    groups = _torque_groups(spec.variant)
+    groups = torque_groups(spec.variant)
     layout = B.blueprint(float(ep.xpos[0, ep.info.pelvis_body, 2]), spec.push.direction_deg,
                          list(groups))
     v = verdict(result)
