@@ -66,6 +66,7 @@ def verdict(result: TrialResult) -> Verdict:
     """The trial's verdict and the time it was known."""
     out, spec, end_s = result.outcome, result.spec, float(result.episode.time_s[-1])
     steps = f"{out.steps_taken} step{'s' if out.steps_taken != 1 else ''}"
+    touchdowns = f"{out.steps_taken} touchdown{'s' if out.steps_taken != 1 else ''}"
     if out.recovered:
         settle = out.time_to_settle_s or 0.0
         return Verdict(spec.push.end_s + settle, True, "recovered",
@@ -73,9 +74,9 @@ def verdict(result: TrialResult) -> Verdict:
     reason = out.failure_reason or "unknown"
     if reason in ("non_foot_contact", "pelvis_low"):
         return Verdict(_fall_time_s(result), False, f"FELL ({reason})",
-                       f"FELL: {reason.replace('_', ' ')} after {steps}", "ERROR")
+                       f"FELL: {reason.replace('_', ' ')} ({touchdowns})", "ERROR")
     return Verdict(end_s, False, f"FAILED ({reason})",
-                   f"FAILED: {reason.replace('_', ' ')} after {steps}", "WARN")
+                   f"FAILED: {reason.replace('_', ' ')} ({touchdowns})", "WARN")
 
 
 def rounded(x: object) -> object:
