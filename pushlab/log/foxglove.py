@@ -93,8 +93,12 @@ def stamp(t_ns: int) -> dict:
     return {"sec": t_ns // 1_000_000_000, "nsec": t_ns % 1_000_000_000}
 
 
+def _floats3(v: object) -> list:
+    return v.tolist() if isinstance(v, np.ndarray) else list(v)  # type: ignore[call-overload]
+
+
 def xyz(v: object) -> dict:
-    x, y, z = (round(c, _DP) + 0.0 for c in np.asarray(v, dtype=float).tolist())
+    x, y, z = (round(float(c), _DP) + 0.0 for c in _floats3(v))
     return {"x": x, "y": y, "z": z}
 
 
@@ -105,7 +109,7 @@ def xyz_list(points: np.ndarray) -> list[dict]:
 
 
 def xyzw(q_wxyz: object) -> dict:
-    w, x, y, z = (round(c, _DP) + 0.0 for c in np.asarray(q_wxyz, dtype=float).tolist())
+    w, x, y, z = (round(float(c), _DP) + 0.0 for c in _floats3(q_wxyz))
     return {"x": x, "y": y, "z": z, "w": w}
 
 
@@ -154,16 +158,17 @@ def sphere(centre_m: object, diameter_m: float, rgb: tuple[int, ...]) -> dict:
     return {"pose": pose(centre_m), "size": xyz(np.full(3, diameter_m)), "color": color(rgb)}
 
 
-def line(points_m: np.ndarray, rgb: tuple[int, ...], thickness_m: float, loop: bool = False) -> dict:
+def line(points: list[dict], rgb: tuple[int, ...], thickness_m: float, loop: bool = False) -> dict:
+    """A line strip (or closed loop) through foxglove.Point3 dicts (:func:`xyz_list`)."""
     return {"type": 1 if loop else 0, "pose": _ORIGIN, "thickness": thickness_m,
-            "scale_invariant": False, "points": xyz_list(points_m), "color": color(rgb),
+            "scale_invariant": False, "points": points, "color": color(rgb),
             "colors": [], "indices": []}
 
 
-def fan(points_m: np.ndarray, rgb: tuple[int, ...], alpha: float) -> dict:
-    """A convex polygon filled as a triangle fan."""
-    idx = [i for k in range(1, len(points_m) - 1) for i in (0, k, k + 1)]
-    return {"pose": _ORIGIN, "points": xyz_list(points_m),
+def fan(points: list[dict], rgb: tuple[int, ...], alpha: float) -> dict:
+    """A convex polygon (foxglove.Point3 dicts) filled as a triangle fan."""
+    idx = [i for k in range(1, len(points) - 1) for i in (0, k, k + 1)]
+    return {"pose": _ORIGIN, "points": points,
             "color": color(rgb, alpha), "colors": [], "indices": idx}
 
 
@@ -176,7 +181,7 @@ def arrow(origin_m: object, vector_m: object, rgb: tuple[int, ...],
           shaft_diameter_m: float) -> dict:
     """An arrow from ``origin_m`` along ``vector_m`` (foxglove arrows point along pose +x,
     turned onto the vector by the half-way quaternion (1 + u_x, 0, -u_z, u_y))."""
-    vx, vy, vz = np.asarray(vector_m, dtype=float).tolist()
+    vx, vy, vz = (float(c) for c in _floats3(vector_m))
     length = math.sqrt(vx * vx + vy * vy + vz * vz)
     head = min(0.3 * length, 4 * shaft_diameter_m)
     ux, uy, uz = (vx / length, vy / length, vz / length) if length > 0 else (1.0, 0.0, 0.0)

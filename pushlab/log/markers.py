@@ -41,14 +41,14 @@ def _update(entities: list[dict] | None = None, deletions: list[dict] | None = N
     return {"deletions": deletions or [], "entities": entities or []}
 
 
-def _balance(i: int, t_ns: int, bal: Balance, trail_n: int) -> dict:
+def _balance(i: int, t_ns: int, bal: Balance, track: list[dict], trail_n: int) -> dict:
+    """``track``: the CoM's ground projection at every drawn step, as foxglove points."""
     com = on_ground(bal.com_m[i], MARKER_Z_M["com"])
-    trail = on_ground(np.vstack([bal.com_m[max(0, i - trail_n):i:TRAIL_EVERY],
-                                 bal.com_m[i:i + 1]]))
+    trail = [*track[max(0, i - trail_n):i:TRAIL_EVERY], track[i]]
     entities = [F.entity(
         "com", t_ns, spheres=[F.sphere(com, MARKER_DIAMETER_M["com"], COLORS["com"])],
         lines=[F.line(trail, COLORS["com"], 0.01),
-               F.line(np.array([bal.com_m[i], com]), COLORS["com"], 0.006)]),
+               F.line(F.xyz_list(np.array([bal.com_m[i], com])), COLORS["com"], 0.006)]),
         F.entity("capture_point", t_ns, spheres=[F.sphere(
             on_ground(bal.capture_point_m[i], MARKER_Z_M["capture_point"]),
             MARKER_DIAMETER_M["capture_point"],
@@ -62,7 +62,7 @@ def _balance(i: int, t_ns: int, bal: Balance, trail_n: int) -> dict:
         deletions.append(F.deletion("cop", t_ns))
     poly = bal.support[i]
     if len(poly):
-        pts = np.column_stack([poly, np.full(len(poly), LIFT_M)])
+        pts = F.xyz_list(np.column_stack([poly, np.full(len(poly), LIFT_M)]))
         fill = [F.fan(pts, COLORS["support"], 0.25)] if len(poly) > 2 else []
         entities.append(F.entity("support_polygon", t_ns, triangles=fill, lines=[
             F.line(pts, COLORS["support"], 0.012, loop=len(poly) > 2)]))
@@ -73,7 +73,7 @@ def _balance(i: int, t_ns: int, bal: Balance, trail_n: int) -> dict:
 
 def _contact_arrows(i: int, bal: Balance, weight_n: float) -> list[dict]:
     return [F.arrow(on_ground(bal.foot_cop_m[i, s]),
-                    np.array([0.0, 0.0, bal.foot_force_n[i, s] / weight_n * GRF_M_PER_WEIGHT]),
+                    (0.0, 0.0, float(bal.foot_force_n[i, s]) / weight_n * GRF_M_PER_WEIGHT),
                     COLORS["grf"], 0.02)
             for s in (0, 1)
             if bal.foot_force_n[i, s] > 0 and np.isfinite(bal.foot_cop_m[i, s]).all()]
@@ -85,6 +85,7 @@ def marker_messages(result: TrialResult, bal: Balance) -> Iterator[Stamped]:
     weight_n = ep.info.total_mass_kg * ep.info.gravity_mps2
     dt_s = float(bal.time_s[1] - bal.time_s[0]) if len(bal.steps) > 1 else 1.0
     trail_n = max(2, round(TRAIL_S / dt_s))
+    track = F.xyz_list(on_ground(bal.com_m))
     origins, vectors, on = push_arrows(result, bal.steps)
     force_n = np.linalg.norm(ep.push_force_n[bal.steps], axis=1)
     pushed = np.cumsum(on) - 1
@@ -93,7 +94,7 @@ def marker_messages(result: TrialResult, bal: Balance) -> Iterator[Stamped]:
     was_on = False
     for i, t_s in enumerate(bal.time_s.tolist()):
         t_ns = F.ns(t_s)
-        yield t_ns, "/markers/balance", _balance(i, t_ns, bal, trail_n)
+        yield t_ns, "/markers/balance", _balance(i, t_ns, bal, track, trail_n)
         forces = [F.entity("contact_forces", t_ns, arrows=_contact_arrows(i, bal, weight_n))]
         if on[i]:
             k = pushed[i]

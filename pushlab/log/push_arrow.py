@@ -16,11 +16,26 @@ PUSH_GAP_M = 0.02
 """Gap between the arrow's head and the body surface."""
 
 
+_last: list[tuple[object, bytes, tuple[np.ndarray, np.ndarray, np.ndarray]]] = []
+"""The last result of :func:`push_arrows`: the MCAP and rerun writers draw the same steps."""
+
+
 def push_arrows(result: TrialResult, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray,
                                                                  np.ndarray]:
     """(origins (K, 3), vectors (K, 3), (N,) mask of the ``steps`` with a push): each arrow
     runs along the force and its head ends PUSH_GAP_M before the point where the line through
-    the chest site (where the force acts) leaves the body on the pusher's side."""
+    the chest site (where the force acts) leaves the body on the pusher's side (the last
+    call's are reused)."""
+    steps = np.asarray(steps, dtype=int)
+    if _last and _last[0][0] is result.episode and _last[0][1] == steps.tobytes():
+        return _last[0][2]
+    out = _push_arrows(result, steps)
+    _last[:] = [(result.episode, steps.tobytes(), out)]
+    return out
+
+
+def _push_arrows(result: TrialResult, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                  np.ndarray]:
     ep = result.episode
     model, _ = load(result.spec.variant)
     chest = model.site(CHEST_SITE)
