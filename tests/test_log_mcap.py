@@ -186,7 +186,8 @@ def test_cut_file_loses_only_the_chunk_being_written(which: str, tmp_path: Path,
             assert torn.message_end_time - torn.message_start_time < CHUNK_S * 1e9
         fixed, n = _cut_and_recover(path, tmp_path, fraction)
         assert n >= sum(t < kept_before for t in all_times)
-        assert "/pushlab/outcome" in read_mcap(fixed).messages
+        with fixed.open("rb") as f:
+            assert len(list(make_reader(f).iter_messages(topics=["/pushlab/outcome"]))) == 1
 
 
 def test_outcome_and_meta_come_first_in_the_file(fallen: tuple) -> None:
@@ -222,16 +223,18 @@ def test_killed_writer_leaves_no_file(recovered: tuple, tmp_path: Path,
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("which", ["recovered", "fallen"])
+@pytest.mark.parametrize(("which", "every"), [("fallen", 1), ("recovered", 20)])
 def test_every_foxglove_message_validates_against_foxglove_schemas(
-        which: str, request: pytest.FixtureRequest) -> None:
+        which: str, every: int, request: pytest.FixtureRequest) -> None:
+    """All of the fall's messages (push, steps, deletions, a body on the floor); every 20th
+    of the 6 s trial's (validating is slow: 30 s for all of them)."""
     _, _, log = request.getfixturevalue(which)
     checked = set()
     for topic, msgs in log.messages.items():
         own = jsonschema.Draft7Validator(TOPICS[topic])
         name = log.schema_names[topic]
         published = _published(name.removeprefix("foxglove.")) if name.startswith("foxglove.") else None
-        for m in msgs if published else msgs[::50]:
+        for m in msgs[::every] if published else msgs[::50]:
             own.validate(m)
             if published:
                 published.validate(m)
