@@ -174,9 +174,12 @@ def sagittal_bound(src: Sources) -> str:
     rows = [[_deg(r["direction_deg"]), r["joints"], f"{r['max_impulse_kgms']:.2f}",
              f"{r['max_impulse_per_mass_mps']:.3f}", f"{r['peak_flexion_deg']['hip']:.0f}",
              f"{r['peak_flexion_deg']['waist']:.0f}"] for r in src.output("sagittal_bound")]
-    return table(["direction [deg]", "joints free", "bound ΔP [kg m/s]", "ΔP/M [m/s]",
-                  "peak hip flexion [deg]", "peak waist flexion [deg]"], rows,
-                 [True, False, True, True, True, True]) + _made_with(src, "sagittal_bound")
+    return table(["dir. [deg]", "joints free", "bound ΔP [kg m/s]", "ΔP/M [m/s]", "hip peak [deg]",
+                  "waist peak [deg]"], rows,
+                 [True, False, True, True, True, True]) + caption(
+        "joints free: free from the push's end (all: ankle, knee, hip, waist); a joint that is not "
+        "free follows the stance controller, so its peak is the stance's. " + _made_with(
+            src, "sagittal_bound").strip())
 
 
 # --- domains and step tables ----------------------------------------------------------------
