@@ -142,3 +142,31 @@ def test_tables_fit_100_columns_without_cutting_names() -> None:
     assert "…" not in out.stdout
     assert max(len(line) for line in out.stdout.splitlines()) <= 100
     assert all(name in out.stdout for name in JOINT_NAMES)
+
+
+def test_a_command_that_exits_nonzero_keeps_its_code(monkeypatch) -> None:
+    """typer.Exit's code survives the entry point (click returns it in non-standalone mode)."""
+    import typer
+
+    import pushlab.cli  # noqa: F401  (the package exports the Typer object under the module's name)
+
+    cli_app = sys.modules["pushlab.cli.app"]
+    tiny = typer.Typer()
+
+    @tiny.command()
+    def fail() -> None:
+        raise typer.Exit(3)
+
+    @tiny.command()
+    def ok() -> None:
+        pass
+
+    monkeypatch.setattr(cli_app, "app", tiny)
+    for argv, code in ((["pushlab", "fail"], 3), (["pushlab", "ok"], None)):
+        monkeypatch.setattr(sys, "argv", argv)
+        if code is None:
+            cli_app.main()
+            continue
+        with pytest.raises(SystemExit) as exit_info:
+            cli_app.main()
+        assert exit_info.value.code == code

@@ -3,9 +3,9 @@ the right half-plane at a fixed spacing, mirrored for the left (lateral symmetry
 
 It generalises the paper's five sampled directions (Fig. 3a) to a sweep, so that a
 strategy whose maxima hold only along the sampled directions shows its holes between them.
-Robust means every impulse on a ``grid_kgms`` grid below it recovers (FIELD-NOTES
-"Measuring": a single max can sit on a non-monotone island). It runs as an ordinary
-campaign (journal, Parquet, report), so a killed sweep resumes.
+Robust means every impulse on a ``grid_kgms`` grid below it recovers (a single max can
+sit on a non-monotone island). It runs as an ordinary campaign (journal, Parquet,
+report), so a killed sweep resumes.
 """
 
 from __future__ import annotations

@@ -149,7 +149,9 @@ def dash(x: float | None, fmt: str) -> str:
 def main() -> None:
     """Console entry point: one-line errors, exit code 2 for bad input."""
     try:
-        app(standalone_mode=False)
+        code = app(standalone_mode=False)  # click returns typer.Exit's code here, not raises
+        if isinstance(code, int) and code:
+            sys.exit(code)
     except typer.Exit as e:
         sys.exit(e.exit_code)
     except typer.Abort:

@@ -226,7 +226,7 @@ def sagittal_bound(
     joints: Annotated[str, typer.Option(help="Joint sets, comma-separated: ankle, ankle+hip, "
                                              "ankle+hip+waist, all.")] = "ankle,ankle+hip,all",
     directions: Annotated[str, typer.Option(help="0 (forward) and/or 180 (backward).")] = "0,180",
-    reaction: Annotated[str, typer.Option(help="latency (free from the push's end, DESIGN) or "
+    reaction: Annotated[str, typer.Option(help="latency (free from the push's end, docs/design.md) or "
                                                "instant (from its start).")] = "latency",
     hip_max_deg: Annotated[str, typer.Option(help="Hip flexion limits to solve for, comma-separated "
                                                   "[deg] (default: the model's range).")] = "",

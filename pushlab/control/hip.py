@@ -8,7 +8,7 @@ regains linearly over β1 = 2 s. Other pushes fall back to the ankle strategy.
 
 Departures from the paper, each needed for the mechanism to work on this model:
 
-- The hip servo holds the pelvis pitch in the world frame (FIELD-NOTES "Control"), with
+- The hip servo holds the pelvis pitch in the world frame (as SIMBICON holds the torso), with
   both hips' gains, instead of the hip joint angle; the yield and the regain apply to it.
   With a joint-space hip the synergy folds the trunk onto the thighs instead of turning
   the upper body about its CoM.

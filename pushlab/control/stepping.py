@@ -466,7 +466,7 @@ class SteppingStrategy(StanceController):
                              self.targets, kp / state.ix.kp, unload)
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
-        """PCG pose plus controls, the swing leg servoed in the world (FIELD-NOTES).
+        """PCG pose plus controls, the swing leg servoed in the world (as in SIMBICON).
 
         Departure from IV-A (joint-space poses): the swing hip's flexion and abduction
         (PCG value plus c) are the thigh's angles from vertical in the heading frame, so

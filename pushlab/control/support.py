@@ -1,4 +1,7 @@
-"""Ground-reaction control through the stance legs (FIELD-NOTES; paper Eqs. 1-2, III-A).
+"""Ground-reaction control through the stance legs (paper Eqs. 1-2, III-A).
+
+Virtual-force gravity compensation, as the paper's Eq. 2 is the Jacobian transpose of a force at
+the CoM.
 
 The joint torques that make the feet push on the ground with a chosen wrench:
 

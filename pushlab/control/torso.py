@@ -1,4 +1,5 @@
-"""Holding the pelvis upright in the world frame through the stance hip (FIELD-NOTES).
+"""Holding the pelvis upright in the world frame through the stance hip (as SIMBICON does,
+Yin, Loken & van de Panne 2007).
 
 "Hold the torso in the world frame, not relative to the pelvis: the stance hip's torque is
 what is left after the torso and swing hip torques (τ_stance = -τ_torso - τ_swing)." The
@@ -8,7 +9,7 @@ pelvis pushes on it with minus its torque along its axis, so the stance hip's th
 joint torques solve A τ = -(τ_w + τ_swing + τ_waist), A's columns being the stance hip
 axes.
 
-Departure (FIELD-NOTES give no detail): the other joints' torques enter the reaction as
+Departure (SIMBICON gives no detail): the other joints' torques enter the reaction as
 the actuators will deliver them, i.e. clipped to their limits, and a stance hip solution
 beyond its limits is scaled down as a whole rather than clipped per joint. Per-joint
 clipping of a solution over non-orthogonal hip axes turns a pitch demand into a spurious

@@ -2,7 +2,7 @@
 
 Per physics step (vectorised over the flat contact arrays): the centre of pressure, each
 foot's normal force and centre of pressure, the capture point (x + ẋ/ω, Eq. of the
-linear inverted pendulum, DESIGN "capture point"). At the drawn steps only: the support
+linear inverted pendulum, docs/design.md "Conventions"). At the drawn steps only: the support
 polygon (convex hull of the loaded contacts) and the stability margin, the capture
 point's signed distance to that polygon's edge (positive inside).
 """

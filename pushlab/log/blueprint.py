@@ -20,7 +20,7 @@ FOLLOW = "world/follow"
 """A frame at the pelvis's ground projection, unrotated: both 3D views are drawn in it, so
 their cameras follow the body's travel but not its sway or turn."""
 BALANCE = "world"
-"""Parent of the balance marks (DESIGN's paths): world/com (the CoM's ground projection),
+"""Parent of the balance marks (docs/design.md "Interfaces"): world/com (the CoM's ground projection),
 world/com_trail, world/com_plumb, world/cop, world/capture_point, world/support_polygon,
 world/soles, world/grf."""
 TOP_VIEW_MARKS = ("com", "com_trail", "cop", "capture_point", "support_polygon", "soles")

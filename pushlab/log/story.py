@@ -1,7 +1,7 @@
 """What a recording says in words and marks: the verdict, readable event lines, footsteps.
 
 Both loggers read these from a finished trial, so the rerun and MCAP files tell the same
-story: the verdict (DESIGN "Recovered") with the moment it became known, the strategy's
+story: the verdict (docs/design.md "The verdict") with the moment it became known, the strategy's
 events with rounded numbers, and the footsteps planned (the swing ankle's aim; the capture
 point at touchdown) beside the ones taken (the rear sole's centre, as in the trial record).
 """

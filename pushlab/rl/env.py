@@ -7,7 +7,7 @@ for ``duration_s``. As in a trial the stance controller holds until the push end
 reaction latency is the push duration): ``reset`` simulates up to that instant and returns
 the first observation there. The episode ends ``settle_s`` after the push (truncated) or
 when the body has fallen (terminated: pelvis below 70 % of standing height or a non-foot
-geom on the floor, DESIGN "Recovered"). ``reset(options={"push": PushSpec})`` or a
+geom on the floor, docs/design.md "The verdict"). ``reset(options={"push": PushSpec})`` or a
 ``push_set`` (cycled through, one push per reset) fixes the pushes, for evaluation.
 
 Observations and torques are :mod:`pushlab.control.offset_pd`'s, shared with the ``ppo``

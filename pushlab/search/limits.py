@@ -1,12 +1,12 @@
 """LIPM capturability bound on the impulse recoverable without a step, per push direction.
 
 The yardstick the measured max pushes (paper V, Fig. 3a; VI, Table I) are compared with
-(FIELD-NOTES "Measuring": a model's fraction of its own capturability bound). The body
+(a model's fraction of its own capturability bound, the fair comparison across models). The body
 is a linear inverted pendulum, ``c̈ = ω² (c − p) + F / M`` with ``ω = sqrt(g / z_com)``,
 and the divergent component (capture point) ``ξ = c + ċ / ω`` obeys
 ``ξ̇ = ω (ξ − p) + F / (M ω)``. Everything is along the push direction ``d``: the CoM
 starts at rest over ``c0``, the push is a constant force for ``T = duration_s``
-(DESIGN push protocol), and
+(docs/design.md "Push protocol"), and
 
 - until the reaction starts (``latency_s`` after the push starts, paper VI: default the
   push duration) the CoP stays at the initial CoM projection ``c0``: the pre-reaction

@@ -5,8 +5,8 @@ direction that the controller can withstand is recorded"; reported in VI, Table 
 geometric bracketing, bisection to a tolerance, then a grid from one grid step up to a
 little past the bisection's answer. The grid gives the robust max (every grid impulse
 below it recovers) and the islands, recovered impulses above the first failure, which a
-single bisection can land on when the response is not monotone (FIELD-NOTES
-"Measuring"). :func:`maxpush_direction` binds the predicate to physics trials and
+single bisection can land on when the response is not monotone (resonant).
+:func:`maxpush_direction` binds the predicate to physics trials and
 :func:`maxpush` runs directions in parallel processes.
 """
 
@@ -136,7 +136,7 @@ def maxpush_direction(strategy: str, direction_deg: float, *, variant: str = "no
                       options: dict | None = None, floor_kgms: float = 0.0) -> dict:
     """The max push of ``strategy`` in one direction, as the JSON object the CLI prints.
 
-    Each evaluation is a physics trial (DESIGN push protocol) of a force pulse of
+    Each evaluation is a physics trial (docs/design.md "Push protocol") of a force pulse of
     ``impulse / duration_s`` newtons for ``duration_s``. Per-mass values are the paper's
     "maximum CoM velocity" ΔP / M (VI).
     """

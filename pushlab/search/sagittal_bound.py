@@ -13,7 +13,7 @@ rigid), each link's mass, CoM and pitch inertia summed from the 3-D model; the j
 the ankles, knees, hips and waist, with the sides' torque limits summed and the 3-D model's
 ranges. The feet stay flat while the CoP is on the soles (heel to toe tip).
 
-The push protocol (DESIGN): a constant horizontal force at the chest site for
+The push protocol (docs/design.md): a constant horizontal force at the chest site for
 ``duration_s``, the reaction starting when it ends. Until then every joint follows the 3-D
 stance controller (:func:`stance_torques`: the pose PD plus the leg torques that carry the
 weight with the CoP under the CoM), which resists the push through the ankles and moves
@@ -21,7 +21,7 @@ the CoP toward the toes as the 3-D stance does. From the push's end the joints o
 ``joints`` are free, the others stay with the stance controller. The CoP must stay on the
 soles, the ground force in its friction cone, the pelvis above 70 % of its standing
 height, and at ``horizon_s`` the body must be at rest with the trunk within 20° of upright
-(DESIGN "Recovered"). Trapezoidal collocation on ``nodes`` intervals, the push piecewise
+(docs/design.md "The verdict"). Trapezoidal collocation on ``nodes`` intervals, the push piecewise
 constant over them so that its impulse is exact. IPOPT finds a local optimum; the ankle
 strategy's measured max push (README) is the check that it is not far below the global one.
 """
@@ -248,7 +248,7 @@ def in_place_bound(direction_deg: float = 0.0, joints: str = "ankle+hip", *, var
     """The largest impulse [kg m/s] along ``direction_deg`` (0 forward or 180 backward)
     recoverable in place with the joints of ``JOINT_SETS[joints]`` (module docstring).
 
-    ``reaction`` "latency": the joints are free from the push's end (DESIGN's latency, the
+    ``reaction`` "latency": the joints are free from the push's end (docs/design.md's latency, the
     stance controller holding until then); "instant": from its start (a relaxation that
     bounds any controller, latency or not). ``hip_flex_max_deg`` narrows the hip's range
     (the 3-D model allows 120°): how far the trunk must bow for a given push. ``warm_start``

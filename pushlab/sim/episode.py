@@ -109,7 +109,7 @@ class Episode:
     def sole_pos_m(self) -> np.ndarray:
         """(T, 2, 3) world positions of the left and right rear soles' bottom centres.
 
-        This is where a foot's slide is read (DESIGN "Recovered"): the ankle origin, 7.5 cm
+        This is where a foot's slide is read (docs/design.md "The verdict"): the ankle origin, 7.5 cm
         above the sole, also travels when the foot rolls onto an edge or its toes.
         """
         quat = self.xquat[:, list(self.info.foot_bodies)].reshape(-1, 4)

@@ -71,7 +71,7 @@ def apply_push(push: PushSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: M
     """Set this step's push on ``data`` and return the chest force [N] (zeros when off).
 
     A force pulse is the world wrench at the thorax CoM equivalent to the force at the
-    chest site: f and (p_site - p_com) × f (FIELD-NOTES). A kick changes the root's
+    chest site: f and (p_site - p_com) × f. A kick changes the root's
     linear velocity once, at the step containing ``start_s``.
     """
     data.xfrc_applied[ix.thorax_body] = 0.0

@@ -49,7 +49,7 @@ DESCRIPTIONS: dict[str, tuple[str, str]] = {
                   "VII (future work)"),
     "mixed": ("picks a strategy from the CoM velocity at reaction start (domains)", "V, Fig. 3"),
     "mixed-oracle": ("mixed, picking by the known push force (labelled oracle)", "V, Fig. 4"),
-    "ppo": ("learned policy (PPO, stable-baselines3) on joint-target offsets", "beyond the paper"),
+    "ppo": ("learned policy (PPO, stable-baselines3) on joint-target offsets", "- (a baseline)"),
 }
 """Per strategy: a one-line description and the paper section it implements."""
 POLICY_STRATEGIES = ("ppo",)
