@@ -221,15 +221,20 @@ def _strategies(value: Any) -> tuple[list[str], dict[str, dict]]:
     return out, options
 
 
-def load_config(path: str | Path) -> CampaignConfig:
-    """Read and validate a campaign YAML file."""
+def read_yaml(path: str | Path, what: str = "config") -> Any:
+    """A parsed YAML file; :class:`CampaignError` naming ``what`` and the path if it cannot
+    be read or parsed."""
     path = Path(path)
     try:
-        raw = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except OSError as e:
-        raise CampaignError(f"cannot read config {str(path)!r}: {e.strerror}") from None
+        raise CampaignError(f"cannot read {what} {str(path)!r}: {e.strerror}") from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise CampaignError(f"config {str(path)!r} is not valid YAML{where}") from None
-    return parse_config(raw)
+        raise CampaignError(f"{what} {str(path)!r} is not valid YAML{where}") from None
+
+
+def load_config(path: str | Path) -> CampaignConfig:
+    """Read and validate a campaign YAML file."""
+    return parse_config(read_yaml(path))

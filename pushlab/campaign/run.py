@@ -19,6 +19,7 @@ from __future__ import annotations
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ThreadPoolExecutor, wait
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -45,6 +46,7 @@ from pushlab.campaign.store import JOURNAL, Store, export_parquet, frame
 from pushlab.engine.executor import check_engine, make_executor, run_one
 from pushlab.engine.logs import boundary_ids, log_now, log_paths
 from pushlab.search.maxpush import SearchResult, max_impulse
+from pushlab.trials.run import TrialResult
 from pushlab.trials.spec import TrialSpec
 
 SEARCH_TRIALS_GUESS = 12
@@ -86,8 +88,9 @@ class _Runner:
     search and a fixed entry share runs once (one future per trial id)."""
 
     def __init__(self, store: Store, executor: Executor, log_dir: Path, policy: str,
-                 bar: Progress) -> None:
+                 bar: Progress, sink: Callable[[TrialResult], None] | None = None) -> None:
         self.store, self.executor, self.log_dir, self.policy = store, executor, log_dir, policy
+        self.sink = sink
         self.bar = bar
         self.task = bar.add_task("trials", total=None, recovered=0)
         self.stop = threading.Event()
@@ -103,7 +106,7 @@ class _Runner:
         with self._submit_lock:
             if spec.trial_id not in self._futures:
                 self._futures[spec.trial_id] = self.executor.submit(
-                    run_one, spec, str(self.log_dir), self.policy)
+                    run_one, spec, str(self.log_dir), self.policy, self.sink)
             return self._futures[spec.trial_id]
 
     def finish(self, record: dict, spec: TrialSpec | None = None, reused: bool = False) -> None:
@@ -221,9 +224,11 @@ def _boundary_logs(runner: _Runner, ordered: list[PlannedTrial], records: list[d
 
 def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
                  workers: int | None = None, engine: str = "local", ray_address: str | None = None,
-                 resume: bool = False, show_progress: bool = True) -> CampaignResult:
+                 resume: bool = False, show_progress: bool = True,
+                 sink: Callable[[TrialResult], None] | None = None) -> CampaignResult:
     """Run (or, with ``resume``, continue) the campaign of a YAML config (or a validated
-    config) into ``out_dir``.
+    one) into ``out_dir``; every finished trial's result also goes to ``sink`` in its worker
+    (:func:`~pushlab.engine.executor.run_one`).
 
     Raises :class:`CampaignError` for a bad config, engine or output directory before
     anything is written. A trial that raises is recorded with ``failure_reason`` "error".
@@ -243,7 +248,7 @@ def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
     executor = make_executor(engine, workers, ray_address)
     try:
         with Progress(*columns, console=Console(stderr=True), disable=not show_progress) as bar:
-            runner = _Runner(store, executor, log_dir, config.logging, bar)
+            runner = _Runner(store, executor, log_dir, config.logging, bar, sink)
             results = _execute(runner, plan)
             ordered = plan_order(plan, [[x for x, _ in r.evaluations] for r in results])
             records = store.records([t.spec.trial_id for t in ordered])

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pushlab.sim.push import PushSpec
 from pushlab.trials.spec import TrialSpec
 
 JOURNAL = "journal.sqlite"
@@ -53,9 +54,20 @@ class Store:
             found = dict(self._db.execute("SELECT trial_id, record_json FROM trials"))
         return [json.loads(found[i]) for i in trial_ids]
 
+    def specs(self, trial_ids: Sequence[str]) -> list[TrialSpec]:
+        """The journalled specs of ``trial_ids``, in that order (every one must be journalled)."""
+        with self._lock:
+            found = dict(self._db.execute("SELECT trial_id, spec_json FROM trials"))
+        return [spec_from_dict(json.loads(found[i])) for i in trial_ids]
+
     def close(self) -> None:
         with self._lock:
             self._db.close()
+
+
+def spec_from_dict(raw: dict) -> TrialSpec:
+    """The TrialSpec of its ``to_dict`` (as journalled)."""
+    return TrialSpec(**{**raw, "push": PushSpec(**raw["push"])})
 
 
 def frame(records: Sequence[dict], entries: Sequence[int]) -> pd.DataFrame:

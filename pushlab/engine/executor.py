@@ -19,7 +19,7 @@ from typing import Any
 
 from pushlab.engine.logs import log_now, write_logs
 from pushlab.engine.ordered import map_in_order
-from pushlab.trials.run import error_record, run_trial
+from pushlab.trials.run import TrialResult, error_record, run_trial
 from pushlab.trials.spec import TrialSpec
 from pushlab.validate import InputError
 
@@ -42,17 +42,24 @@ def pin_blas_threads() -> None:
         os.environ.setdefault(var, "1")
 
 
-def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none") -> dict:
-    """Run a trial and return its record; write its logs when ``policy`` asks for them now.
+def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none",
+            sink: Callable[[TrialResult], None] | None = None) -> dict:
+    """Run a trial and return its record; pass the result to ``sink`` (a picklable callable,
+    e.g. a dataset's episode writer) and write its logs when ``policy`` asks for them now.
 
-    A trial that raises gives :func:`~pushlab.trials.run.error_record`; a failure to write
-    the logs keeps the record and notes the message under ``error``.
+    A trial that raises gives :func:`~pushlab.trials.run.error_record`; a failure of the
+    sink or of writing the logs keeps the record and notes the message under ``error``.
     """
     try:
         result = run_trial(spec)
     except Exception as e:
         return error_record(spec, "".join(traceback.format_exception_only(e)).strip())
     record = result.record
+    if sink is not None:
+        try:
+            sink(result)
+        except Exception as e:
+            record = {**record, "error": f"sink: {type(e).__name__}: {e}"}
     if log_dir is not None and log_now(policy, record):
         try:
             write_logs(Path(log_dir), result)

@@ -18,11 +18,13 @@ on the feet it senses (the ``stance`` strategy without its held feet and load fe
 The physics step is split as in the trial loop (push, ``mj_step1``, torques, ``mj_step2``)
 and an observation is read after ``mj_step1``, where the strategy reads it.
 
+``action_mode="torque"`` makes the action the joint torques [N*m] themselves (within the
+actuators' limits, held for ``control_dt_s``): the action space of the datasets whose
+controllers do not act through the PD targets (:mod:`pushlab.dataset`).
+
 Reward per control step, its terms in ``info["reward_terms"]`` (their sum is the reward):
-``alive`` +1 while standing, ``upright`` thorax up-z minus 1, ``com_speed`` minus the
-horizontal CoM speed [m/s], ``effort`` -0.01 |a|², ``fall`` -10 on the fall, and
-``settled`` +10 at the end of a recovered episode (CoM slower than 0.05 m/s, trunk
-within 20° of upright).
+:func:`pushlab.rl.reward.reward_terms` (``alive``, ``upright``, ``com_speed``, ``effort``,
+``fall``, ``settled``); in torque mode ``effort`` is of the torques over their limits.
 """
 
 from __future__ import annotations
@@ -33,17 +35,16 @@ import numpy as np
 
 from pushlab.control.offset_pd import OBS_DIM, observation, offset_torques
 from pushlab.model.builder import load
+from pushlab.rl.reward import is_settled, reward_terms
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.outcome import PELVIS_LOW_FRACTION, SETTLED_COM_SPEED_MPS, UPRIGHT_TILT_DEG
+from pushlab.sim.outcome import PELVIS_LOW_FRACTION
 from pushlab.sim.push import PushSpec, apply_push
 from pushlab.sim.state import SimState
 from pushlab.trials.run import settled_state, stance_pose
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
-FALL_PENALTY = -10.0
-SETTLED_BONUS = 10.0
-EFFORT_WEIGHT = 0.01
+ACTION_MODES = ("offset", "torque")
 
 
 class PushRecoveryEnv(gym.Env):
@@ -57,7 +58,10 @@ class PushRecoveryEnv(gym.Env):
                  push_start_range_s: tuple[float, float] = (0.2, 1.0), duration_s: float = 0.2,
                  settle_s: float = 5.0, control_dt_s: float = 0.02,
                  action_scale_rad: float = 0.3,
-                 push_set: list[tuple[float, float]] | None = None) -> None:
+                 push_set: list[tuple[float, float]] | None = None,
+                 action_mode: str = "offset") -> None:
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {', '.join(ACTION_MODES)}, got {action_mode!r}")
         self.model, _ = load(variant)
         self.ix = ModelIndex.of(self.model)
         self.variant = variant
@@ -72,7 +76,13 @@ class PushRecoveryEnv(gym.Env):
         self.action_scale_rad = action_scale_rad
         self.push_set = list(push_set or [])
         self._next_push = 0
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.q_stance),), np.float32)
+        self.action_mode = action_mode
+        self.torque_limit_nm = self.model.actuator_ctrlrange[:, 1].copy()
+        if action_mode == "torque":
+            self.action_space = gym.spaces.Box(-self.torque_limit_nm.astype(np.float32),
+                                               self.torque_limit_nm.astype(np.float32), dtype=np.float32)
+        else:
+            self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.q_stance),), np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.data = mujoco.MjData(self.model)
         self.state = SimState(self.model, self.data, self.ix)
@@ -103,11 +113,14 @@ class PushRecoveryEnv(gym.Env):
         mujoco.mj_step1(self.model, self.data)
         self.state.refresh()
 
-    def _end_step(self, action: np.ndarray) -> bool:
-        """The second half: torques for ``action``, ``mj_step2``, sensed contacts; True
-        once the body has fallen."""
+    def _end_step(self, action: np.ndarray, mode: str) -> bool:
+        """The second half: torques for ``action`` read in ``mode`` (:data:`ACTION_MODES`),
+        ``mj_step2``, sensed contacts; True once the body has fallen."""
         m, d, s, ix = self.model, self.data, self.state, self.ix
-        d.ctrl[:] = offset_torques(s, self.q_stance, action, self.action_scale_rad)
+        if mode == "torque":
+            d.ctrl[:] = action
+        else:
+            d.ctrl[:] = offset_torques(s, self.q_stance, action, self.action_scale_rad)
         mujoco.mj_step2(m, d)
         geoms, _, force = Q.ground_contacts(d, ix)
         s.sense_contacts(geoms, force)
@@ -128,30 +141,27 @@ class PushRecoveryEnv(gym.Env):
         zero = np.zeros(len(self.q_stance))
         self._begin_step()
         while self.k * self.dt + 0.5 * self.dt < self.push.end_s:
-            self._end_step(zero)
+            self._end_step(zero, "offset")  # the stance PD holds until the push ends
             self._begin_step()
         info = {"push_start_s": self.push.start_s, "push_direction_deg": self.push.direction_deg,
                 "push_impulse_kgms": self.push.impulse_kgms}
         return observation(self.state, self.q_stance), info
 
     def step(self, action: np.ndarray):
-        action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        action = np.clip(np.asarray(action, dtype=float), self.action_space.low, self.action_space.high)
         for i in range(self.substeps):
             if i:
                 self._begin_step()
-            if self._end_step(action) or self.k >= self.end_k:
+            if self._end_step(action, self.action_mode) or self.k >= self.end_k:
                 break
         self._begin_step()
         fallen = self.fallen
         speed = float(np.linalg.norm(self.state.com_vel[:2]))
         up_z = float(self.data.xmat[self.ix.thorax_body][8])
         truncated = not fallen and self.k >= self.end_k
-        recovered = (truncated and speed < SETTLED_COM_SPEED_MPS
-                     and up_z >= np.cos(np.radians(UPRIGHT_TILT_DEG)))
-        terms = {"alive": 0.0 if fallen else 1.0, "upright": up_z - 1.0, "com_speed": -speed,
-                 "effort": -EFFORT_WEIGHT * float(action @ action),
-                 "fall": FALL_PENALTY if fallen else 0.0,
-                 "settled": SETTLED_BONUS if recovered else 0.0}
+        recovered = truncated and is_settled(speed, up_z)
+        effort = action / self.torque_limit_nm if self.action_mode == "torque" else action
+        terms = reward_terms(fallen, truncated, speed, up_z, effort)
         info = {"reward_terms": terms, "recovered": recovered, "is_success": recovered,
                 "time_s": float(self.k * self.dt)}
         return observation(self.state, self.q_stance), float(sum(terms.values())), fallen, truncated, info
