@@ -167,7 +167,8 @@ class _Kinematics:
 
 def _ppo_actions(spec: TrialSpec, kin: _Kinematics, steps: np.ndarray) -> np.ndarray:
     """The ``ppo`` strategy's action held at each step: the policy of the observation at its
-    last tick (every ``control_dt_s`` from the reaction's start), zero before it."""
+    last tick (every ``control_dt_s`` from the reaction's start), zero before it; exact for a
+    policy without internal state (the shipped MLP)."""
     policy = load_policy(spec.options.get("policy", DEFAULT_POLICY_DIR))
     dt = kin.model.opt.timestep
     every = max(1, round(policy.control_dt_s / dt))
