@@ -10,17 +10,19 @@ from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-import torch  # noqa: E402
-from lerobot.datasets.lerobot_dataset import LeRobotDataset  # noqa: E402
+import lerobot
+import torch
+from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 root = sys.argv[1]
 repo_id = json.loads((Path(root) / "pushlab-dataset.json").read_text())["dataset_id"]
 ds = LeRobotDataset(repo_id, root=root)
-print(f"lerobot dataset {repo_id} at {root}: {len(ds)} frames, {ds.num_episodes} episodes, {ds.fps} fps")
+print(f"lerobot {lerobot.__version__}, torch {torch.__version__}: dataset {repo_id} at {root}: "
+      f"{len(ds)} frames, {ds.num_episodes} episodes, {ds.fps} fps")
 frame = ds[0]
 for key, value in frame.items():
     if isinstance(value, torch.Tensor):
-        print(f"  {key:30s} {str(value.dtype):15s} {tuple(value.shape)}")
+        print(f"  {key:30s} {value.dtype!s:15s} {tuple(value.shape)}")
     else:
         print(f"  {key:30s} {type(value).__name__}")
 assert len(ds) == ds.meta.total_frames and ds.num_episodes == ds.meta.total_episodes
@@ -35,6 +37,6 @@ assert torch.equal(item["action"][0], ds[5]["action"])
 loader = torch.utils.data.DataLoader(ds, batch_size=32, shuffle=True, num_workers=0)
 batch = next(iter(loader))
 print("DataLoader batch:", {k: tuple(v.shape) for k, v in batch.items() if isinstance(v, torch.Tensor)})
-ends = ds.meta.episodes["dataset_to_index"]
-print("episode lengths:", [int(b - a) for a, b in zip(ds.meta.episodes["dataset_from_index"], ends)])
+starts, ends = ds.meta.episodes["dataset_from_index"], ds.meta.episodes["dataset_to_index"]
+print("episode lengths:", [int(b - a) for a, b in zip(starts, ends, strict=True)])
 print("recovered per episode:", list(ds.meta.episodes["recovered"]))
