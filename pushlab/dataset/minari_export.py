@@ -71,6 +71,7 @@ class MinariWriter:
 
         self.root, self.dataset_id, self.feats = root.resolve(), dataset_id, feats
         self.env_action = spec.kwargs["action_mode"] == "offset"
+        self.action_key = "action.env" if self.env_action else "action"
         self.phases: list[str] = []
         self.episodes = self.frames = 0
         self.root.mkdir(parents=True, exist_ok=True)
@@ -100,8 +101,7 @@ class MinariWriter:
         n = shard.n_frames
         infos: dict[str, np.ndarray] = {}
         for f in self.feats:
-            if f.name in shard.meta["final"] and f.name != "observation.state" and (
-                    f.name != "action" or self.env_action):
+            if f.name in shard.meta["final"] and f.name not in ("observation.state", self.action_key):
                 key = "torque_nm" if f.name == "action" else _info_key(f.name)
                 infos[key] = self._with_final(shard, f.name)
         if "next.reward_terms" in names:
@@ -109,7 +109,7 @@ class MinariWriter:
             infos["reward_terms"] = np.concatenate([np.zeros((1, terms.shape[1]), terms.dtype), terms])
         phases = [*shard.column("phase").tolist(), shard.meta["final_phase"]]
         infos["phase_index"] = self._phase_index(phases).reshape(-1, 1)  # Minari 0.5.4 reads no 1-D info
-        actions = shard.column("action.env" if self.env_action else "action")
+        actions = shard.column(self.action_key)
         rewards = shard.column("next.reward") if "next.reward" in names else np.zeros(n, np.float32)
         buf = EpisodeBuffer(id=self.episodes, observations=self._with_final(shard, "observation.state"),
                             actions=actions, rewards=rewards, terminations=shard.column("next.terminated"),
