@@ -1,5 +1,6 @@
 # The test suite's recipe (tests/test_dataset.py): three short episodes of the ankle
-# strategy, one push that it holds and two that knock it over, each judged for 1.5 s.
+# strategy, one push that it holds and two that knock it over, each judged for 2.5 s (the
+# trial loop records FALL_TAIL_S after a fall; both falls end before the trial would).
 name: tiny
 description: Three short ankle-strategy episodes (the test suite's dataset).
 strategies: [ankle]
@@ -11,4 +12,4 @@ pushes:
       directions_deg: [-180, 180]
       impulses_kgms: [40, 60]
       seed: 0
-settle_s: 1.5
+settle_s: 2.5

@@ -22,7 +22,7 @@ from pushlab.control.offset_pd import OBS_DIM
 from pushlab.dataset.build import build, export, info
 from pushlab.dataset.frames import ENV_ACTING, episode_frames, features
 from pushlab.dataset.recipe import RecipeError, load_recipe, parse_recipe
-from pushlab.log.mcap_log import write_mcap
+from pushlab.log.mcap_log import _DP_QPOS, write_mcap
 from pushlab.model.builder import load
 from pushlab.model.names import JOINT_NAMES
 from pushlab.rl.reward import REWARD_TERMS
@@ -80,6 +80,8 @@ def test_lerobot_layout_features_and_counts(lerobot_ds: Path) -> None:
     assert "action.env" not in meta["features"]  # ankle does not act through the environment
     n = len(data["index"])
     assert meta["total_frames"] == n and meta["total_episodes"] == 3
+    recipe = load_recipe(TINY).campaign
+    full_steps = round((0.2 + recipe.duration_s + recipe.settle_s) * 1000)  # push start 0.2 s
     assert np.array_equal(data["index"], np.arange(n))
     assert np.allclose(data["timestamp"], data["frame_index"] / FPS)
     assert np.allclose(data["next.reward"], data["next.reward_terms"].sum(axis=1), atol=1e-5)
@@ -91,7 +93,8 @@ def test_lerobot_layout_features_and_counts(lerobot_ds: Path) -> None:
         done = data["next.done"][rows]
         assert done[-1] and not done[:-1].any()
         steps = episodes["physics_steps"][e]
-        if data["next.terminated"][rows][-1]:  # the trial ran FALL_TAIL_S past its fall
+        if data["next.terminated"][rows][-1]:  # the trial stopped FALL_TAIL_S after its fall
+            assert steps < full_steps
             fall = steps - round(FALL_TAIL_S * 1000)
             assert (hi - lo - 1) * DECIMATION <= fall < (hi - lo) * DECIMATION
         else:
@@ -131,7 +134,7 @@ def test_frame_qpos_equals_the_mcap_state(lerobot_ds: Path, tmp_path: Path) -> N
     rows = data["episode_index"] == e
     for t_s, qpos in zip(data["timestamp"][rows], data["observation.qpos"][rows], strict=True):
         logged = np.array(qpos_at[round(float(t_s) * 1000) * 1_000_000])
-        assert np.abs(qpos - logged).max() <= 5.1e-7  # the log keeps 6 decimals
+        assert np.abs(qpos - logged).max() <= 0.5 * 10.0 ** -_DP_QPOS + 1e-12  # the log rounds
 
 
 def test_minari_export_loads_with_minari(lerobot_ds: Path, tmp_path: Path,

@@ -9,8 +9,8 @@ so a killed build leaves no half dataset and ``--resume`` continues it from the 
 
 ``export`` does the same for a campaign folder: its trials (``trials.parquet`` order) are
 re-simulated from their journalled specs (trials are deterministic), or read from its
-shards when the campaign was a dataset build's. MCAP logs are not read: they keep 6
-decimals, and the observation needs the exact state.
+shards when the campaign was a dataset build's. MCAP logs are not read: they round
+the state, and the observation needs the exact state.
 """
 
 from __future__ import annotations
