@@ -2,7 +2,8 @@
 campaign run without it (``pushlab dataset bench``).
 
 Both run in this process (one worker, so that the process's CPU time holds all the work),
-alternately, into temporary folders; the best of ``repeats`` runs of each counts. CPU time
+alternately (the campaign first in odd repeats, the build first in even ones), into
+temporary folders; the best of ``repeats`` runs of each counts. CPU time
 is the measure (wall time is reported too): on a shared machine the wall time of the same
 trial varies by more than the export costs. The model variants are loaded and settled
 first so that neither run pays for the caches of this process.
@@ -56,13 +57,20 @@ def export_cost(recipe_path: str | Path, fmt: str = "lerobot", repeats: int = 1,
         settled_state(variant)
     campaign, dataset = [], []
     result = None
-    for _ in range(repeats):
+    for r in range(repeats):
         with tempfile.TemporaryDirectory(prefix="pushlab-cost-") as tmp:
-            campaign.append(_timed(lambda tmp=tmp: run_campaign(
-                recipe.campaign, Path(tmp) / "campaign", 1, show_progress=False))[:2])
-            *times, result = _timed(lambda tmp=tmp: build(
-                recipe_path, Path(tmp) / "dataset", fmt, workers=1, show_progress=False))
-            dataset.append(tuple(times))
+            def alone(tmp: str = tmp) -> None:
+                campaign.append(_timed(lambda: run_campaign(
+                    recipe.campaign, Path(tmp) / "campaign", 1, show_progress=False))[:2])
+
+            def with_dataset(tmp: str = tmp) -> None:
+                nonlocal result
+                *times, result = _timed(lambda: build(
+                    recipe_path, Path(tmp) / "dataset", fmt, workers=1, show_progress=False))
+                dataset.append(tuple(times))
+
+            for run in (alone, with_dataset) if r % 2 == 0 else (with_dataset, alone):
+                run()
     assert result is not None
     c_cpu, c_wall = min(c for c, _ in campaign), min(w for _, w in campaign)
     d_cpu, d_wall = min(c for c, _ in dataset), min(w for _, w in dataset)
