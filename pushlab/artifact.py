@@ -7,13 +7,12 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from pushlab.atomic import write_text
+
 
 def save_json(artifact: Any, path: str | Path) -> Path:
-    """Write a dataclass as indented JSON, creating the folder; returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(asdict(artifact), indent=2) + "\n")
-    return path
+    """Write a dataclass as indented JSON, atomically, creating the folder; returns the path."""
+    return write_text(path, json.dumps(asdict(artifact), indent=2) + "\n")
 
 
 def load_json(path: str | Path, kind: str, expected_format: int) -> dict:

@@ -8,12 +8,21 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 import pytest
+from hypothesis import HealthCheck, settings
 
 from pushlab.model.builder import load
 from pushlab.sim.index import ModelIndex
 from pushlab.trials.run import settled_state
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+settings.register_profile("fast", max_examples=12, deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("slow", max_examples=400, deadline=None, print_blob=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("fast")
+"""Property tests run 12 examples each in ``make test``; ``pytest --hypothesis-profile slow``
+runs 400 (tests/test_fuzz.py scales its end-to-end campaigns from these)."""
 
 
 @pytest.fixture(scope="session")

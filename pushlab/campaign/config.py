@@ -8,8 +8,9 @@ Schema (every key but ``name``, ``strategies`` and ``pushes`` has a default)::
                                     # entry {name: ppo, policy: PATH} gives a learned one
                                     # its policy (directory, .onnx or module:callable)
     pushes:                         # one or more entries, each one of:
-      - directions_deg: [0, -90]    #   a cross product of directions [deg] ...
-        impulses_kgms: [5, 10, 15]  #   ... and impulses ΔP >= 0 [kg m/s]
+      - directions_deg: [0, -90]    #   a cross product of directions [deg] (any finite
+                                    #   angle, normalised to (-180, 180]) ...
+        impulses_kgms: [5, 10, 15]  #   ... and impulses ΔP >= 0 [kg m/s] (bounds below)
       - force_grid:                 #   a grid of force components [N] (paper Fig. 4): the
           fx_n: {start: -500, stop: 500, step: 50}   # push points at atan2(fy, fx) with
           fy_n: {start: -500, stop: 500, step: 50}   # force hypot(fx, fy); stop inclusive
@@ -19,13 +20,18 @@ Schema (every key but ``name``, ``strategies`` and ``pushes`` has a default)::
           grid_kgms: 5.0            #   grid step of the robust check (default 5.0)
           start_kgms: 10.0          #   first impulse tried (default 10.0)
           max_kgms: 400.0           #   largest impulse tried (default 400.0)
-    duration_s: 0.2                 # push duration [s]; force = impulse / duration
+    duration_s: 0.2                 # push duration [s]; force = impulse / duration;
+                                    # from one physics step to settle_s
     push_kind: force                # force (chest pulse) or kick (ΔV = ΔP / M)
-    settle_s: 5.0                   # judging time after the push [s]
-    seeds: [0]                      # seeds of the initial-state perturbation
-    init_noise_rad: 0.0             # its std [rad] (0: seeds only change the trial id)
+    settle_s: 5.0                   # judging time after the push [s], in (0, 60]
+    seeds: [0]                      # seeds of the initial-state perturbation (>= 0)
+    init_noise_rad: 0.0             # its std [rad], 0 to π (0: seeds only change the id)
     logging: none                   # which trials get MCAP + rrd files in DIR/logs:
                                     # none, failures, boundary, all
+
+Every impulse (a cross entry's, a force grid's largest |force| x duration, a max-push
+search's) is at most the impulse ceiling of every variant, 3x the model's capturability
+limit (:mod:`pushlab.search.bounds`).
 
 ``boundary`` logs a trial whose neighbouring impulse (same variant, strategy, seed and
 direction) has the opposite outcome. Errors are :class:`CampaignError` naming the key and
@@ -34,24 +40,26 @@ the value, e.g. ``pushes[0].impulses_kgms[1]: must be >= 0, got -5``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from pushlab.model.params import VARIANTS
+from pushlab.search import bounds
 from pushlab.trials.registry import STRATEGIES
 from pushlab.validate import (
     Axis,
     InputError,
+    angles,
     choice,
     fail,
+    integer,
+    load_yaml,
     mapping,
     names,
     nonempty_list,
     number,
-    numbers,
     parse_axis,
 )
 
@@ -124,7 +132,13 @@ class CampaignConfig:
 _ENTRY_KEY = {ForceGrid: "force_grid", MaxPush: "maxpush"}
 
 
-def _entry(key: str, value: Any) -> PushEntry:
+def _impulses(key: str, value: Any, ceiling: float) -> list[float]:
+    return [number(f"{key}[{i}]", v, 0.0, maximum=ceiling)
+            for i, v in enumerate(nonempty_list(key, value))]
+
+
+def _entry(key: str, value: Any, ceiling: float, duration_s: float) -> PushEntry:
+    """One push entry; impulses at most ``ceiling`` [kg m/s] (force grid: |f| x duration)."""
     if isinstance(value, dict) and "force_grid" in value:
         mapping(key, value, ["force_grid"], [])
         raw = mapping(f"{key}.force_grid", value["force_grid"], ["fx_n", "fy_n"], ["fx_n", "fy_n"])
@@ -133,6 +147,12 @@ def _entry(key: str, value: Any) -> PushEntry:
         n = len(grid.fx_n.values()) * len(grid.fy_n.values())
         if n > _GRID_MAX_POINTS:
             raise fail(f"{key}.force_grid", f"{n} points is more than {_GRID_MAX_POINTS}")
+        largest_n = math.hypot(max(abs(grid.fx_n.start), abs(grid.fx_n.stop)),
+                               max(abs(grid.fy_n.start), abs(grid.fy_n.stop)))
+        if largest_n * duration_s > ceiling:
+            raise fail(f"{key}.force_grid", f"its largest force {largest_n:g} N over {duration_s:g} s "
+                                            f"is more than {ceiling:.0f} kg m/s (3 x the model's "
+                                            f"capturability limit)")
         return grid
     if isinstance(value, dict) and "maxpush" in value:
         mapping(key, value, ["maxpush"], [])
@@ -140,17 +160,20 @@ def _entry(key: str, value: Any) -> PushEntry:
         raw = mapping(f"{key}.maxpush", value["maxpush"], known, ["directions_deg"])
         k = f"{key}.maxpush"
         search = MaxPush(
-            numbers(f"{k}.directions_deg", raw["directions_deg"]),
-            **{name: number(f"{k}.{name}", raw[name], 0.0, strictly=True)
+            angles(f"{k}.directions_deg", raw["directions_deg"]),
+            **{name: number(f"{k}.{name}", raw[name], 0.0, strictly=True, maximum=ceiling)
                for name in known[1:] if name in raw})
+        if search.max_kgms > ceiling:
+            raise fail(f"{k}.max_kgms", f"must be <= {ceiling:.0f} kg m/s (3 x the model's "
+                                         f"capturability limit), got its default {search.max_kgms:g}")
         if search.start_kgms > search.max_kgms:
             raise fail(f"{k}.start_kgms", f"must be <= max_kgms ({search.max_kgms:g}), "
                                            f"got {search.start_kgms:g}")
         return search
     raw = mapping(key, value, ["directions_deg", "impulses_kgms"],
                    ["directions_deg", "impulses_kgms"])
-    return CrossPushes(numbers(f"{key}.directions_deg", raw["directions_deg"]),
-                       numbers(f"{key}.impulses_kgms", raw["impulses_kgms"], 0.0))
+    return CrossPushes(angles(f"{key}.directions_deg", raw["directions_deg"]),
+                       _impulses(f"{key}.impulses_kgms", raw["impulses_kgms"], ceiling))
 
 
 def parse_config(raw: Any) -> CampaignConfig:
@@ -168,22 +191,26 @@ def _parse_config(raw: Any) -> CampaignConfig:
     raw = mapping("config", raw, allowed, ["name", "strategies", "pushes"])
     if not isinstance(raw["name"], str) or not raw["name"].strip():
         raise fail("name", f"must be a non-empty string, got {raw['name']!r}")
-    seeds = nonempty_list("seeds", raw.get("seeds", [0]))
-    for i, s in enumerate(seeds):
-        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-            raise fail(f"seeds[{i}]", f"must be an integer >= 0, got {s!r}")
+    seeds = [integer(f"seeds[{i}]", s, 0)
+             for i, s in enumerate(nonempty_list("seeds", raw.get("seeds", [0])))]
     strategies, options = _strategies(raw["strategies"])
+    variants = names("variants", raw.get("variants", ["nominal"]), VARIANTS)
+    settle_s = bounds.settle("settle_s", raw.get("settle_s", 5.0))
+    duration_s = max(bounds.duration("duration_s", raw.get("duration_s", 0.2), v, settle_s)
+                     for v in variants)
+    ceiling = min(bounds.impulse_ceiling_kgms(v) for v in variants)
     return CampaignConfig(
         name=raw["name"],
         strategies=strategies,
         strategy_options=options,
-        pushes=[_entry(f"pushes[{i}]", e) for i, e in enumerate(nonempty_list("pushes", raw["pushes"]))],
-        variants=names("variants", raw.get("variants", ["nominal"]), VARIANTS),
-        duration_s=number("duration_s", raw.get("duration_s", 0.2), 0.0, strictly=True),
+        pushes=[_entry(f"pushes[{i}]", e, ceiling, duration_s)
+                for i, e in enumerate(nonempty_list("pushes", raw["pushes"]))],
+        variants=variants,
+        duration_s=duration_s,
         push_kind=choice("push_kind", raw.get("push_kind", "force"), PUSH_KINDS),
-        settle_s=number("settle_s", raw.get("settle_s", 5.0), 0.0, strictly=True),
-        seeds=list(seeds),
-        init_noise_rad=number("init_noise_rad", raw.get("init_noise_rad", 0.0), 0.0),
+        settle_s=settle_s,
+        seeds=seeds,
+        init_noise_rad=number("init_noise_rad", raw.get("init_noise_rad", 0.0), 0.0, maximum=math.pi),
         logging=choice("logging", raw.get("logging", "none"), LOGGING_POLICIES),
     )
 
@@ -222,14 +249,9 @@ def _strategies(value: Any) -> tuple[list[str], dict[str, dict]]:
 
 
 def load_config(path: str | Path) -> CampaignConfig:
-    """Read and validate a campaign YAML file."""
-    path = Path(path)
+    """Read and validate a campaign YAML file (:func:`pushlab.validate.load_yaml`)."""
     try:
-        raw = yaml.safe_load(path.read_text())
-    except OSError as e:
-        raise CampaignError(f"cannot read config {str(path)!r}: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise CampaignError(f"config {str(path)!r} is not valid YAML{where}") from None
+        raw = load_yaml(path)
+    except InputError as e:
+        raise CampaignError(str(e)) from None
     return parse_config(raw)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from pushlab.atomic import write_text
 from pushlab.campaign.config import CampaignConfig, ForceGrid
 
 
@@ -85,5 +86,4 @@ def write_report(path: Path, config: CampaignConfig, summary: list[dict], search
                          f"{s['robust_max_impulse_kgms']:.2f} | {s['islands_kgms'] or '-'} | "
                          f"{s['capped']} | {s['trials']} |")
     lines += ["", "## Plots", "", *[f"- [`{p.name}`](plots/{p.name})" for p in plots], ""]
-    path.write_text("\n".join(lines))
-    return path
+    return write_text(path, "\n".join(lines))

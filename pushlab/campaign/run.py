@@ -9,6 +9,11 @@ Output directory::
     plots/*.png       success maps per variant and strategy
     logs/             MCAP + rrd files chosen by the logging policy
 
+Every file is written atomically (:mod:`pushlab.atomic`); the journal row by row. A campaign
+interrupted by a fault (a worker killed, a write error such as a full disk) journals every
+trial that had finished and the incident, then raises :class:`CampaignInterruptedError`;
+``--resume`` completes it with the rows an uninterrupted run gives.
+
 Fixed trials are submitted a few at a time per worker; each max-push search runs in a
 thread of this process whose predicate runs its trials on the same executor (or reads
 them from the journal on resume), so searches and fixed trials share the workers.
@@ -16,10 +21,13 @@ them from the journal on resume), so searches and fixed trials share the workers
 
 from __future__ import annotations
 
+import contextlib
+import sqlite3
 import threading
 import time
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ThreadPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -37,6 +45,7 @@ from rich.progress import (
 )
 from rich.text import Text
 
+from pushlab.atomic import write_text
 from pushlab.campaign.config import CampaignConfig, CampaignError, load_config
 from pushlab.campaign.plan import Plan, PlannedTrial, Search, make_plan, plan_order
 from pushlab.campaign.plots import write_plots
@@ -46,10 +55,18 @@ from pushlab.engine.executor import check_engine, make_executor, run_one
 from pushlab.engine.logs import boundary_ids, log_now, log_paths
 from pushlab.search.maxpush import SearchResult, max_impulse
 from pushlab.trials.spec import TrialSpec
+from pushlab.validate import InputError, load_yaml
 
 SEARCH_TRIALS_GUESS = 12
 """Trials a max-push search is assumed to take until it has finished (progress total)."""
 IN_FLIGHT_PER_WORKER = 2
+FAULTS = (BrokenProcessPool, OSError, sqlite3.OperationalError)
+"""What interrupts a campaign rather than failing a trial: a worker process that died, a
+write that failed (a full disk, a removed folder)."""
+
+
+class CampaignInterruptedError(RuntimeError):
+    """A fault stopped the campaign; the finished trials are journalled (one-line message)."""
 
 
 @dataclass(frozen=True)
@@ -95,16 +112,24 @@ class _Runner:
         self._submit_lock = threading.Lock()
         self.recovered = self.reused = 0
         self._search_total = 0
-        self._futures: dict[str, Future] = {}
+        self._futures: dict[str, tuple[TrialSpec, Future]] = {}
         self._finished: set[str] = set()
 
     def submit(self, spec: TrialSpec) -> Future:
         """The future of a trial's record, submitted unless it already was."""
         with self._submit_lock:
             if spec.trial_id not in self._futures:
-                self._futures[spec.trial_id] = self.executor.submit(
-                    run_one, spec, str(self.log_dir), self.policy)
-            return self._futures[spec.trial_id]
+                self._futures[spec.trial_id] = (spec, self.executor.submit(
+                    run_one, spec, str(self.log_dir), self.policy))
+            return self._futures[spec.trial_id][1]
+
+    def salvage(self) -> None:
+        """Journal every trial that finished but was not journalled yet (after a fault)."""
+        with self._submit_lock:
+            finished = [(spec, f) for spec, f in self._futures.values()
+                        if f.done() and not f.cancelled() and f.exception() is None]
+        for spec, future in finished:
+            self.finish(future.result(), spec)
 
     def finish(self, record: dict, spec: TrialSpec | None = None, reused: bool = False) -> None:
         """Journal a record (``spec`` given) and count it, once per trial."""
@@ -164,6 +189,9 @@ def _prepare(out: Path, config: CampaignConfig, resume: bool) -> Path:
     """Create or check the output directory; writes ``campaign.yaml``."""
     resolved = config.to_dict()
     saved = out / "campaign.yaml"
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise CampaignError(f"--out: {str(parent)!r} is a file, not a folder (got {str(out)!r})")
     if out.exists() and not out.is_dir():
         raise CampaignError(f"--out: {str(out)!r} is not a directory")
     if out.exists() and any(out.iterdir()):
@@ -171,13 +199,18 @@ def _prepare(out: Path, config: CampaignConfig, resume: bool) -> Path:
             raise CampaignError(f"--out: {str(out)!r} is not empty (use --resume to continue it)")
         if not saved.is_file():
             raise CampaignError(f"--resume: {str(out)!r} has no campaign.yaml")
-        before = yaml.safe_load(saved.read_text())
+        try:
+            before = load_yaml(saved, "campaign.yaml")
+        except InputError as e:
+            raise CampaignError(f"--resume: {e}") from None
+        if not isinstance(before, dict):
+            raise CampaignError(f"--resume: {str(saved)!r} is not a campaign's resolved config")
         changed = [k for k in resolved if before.get(k) != resolved[k]]
         if changed:
             raise CampaignError(f"--resume: {changed[0]} differs from {str(saved)!r} "
                                 f"(was {before.get(changed[0])!r}, now {resolved[changed[0]]!r})")
     out.mkdir(parents=True, exist_ok=True)
-    saved.write_text(yaml.safe_dump(resolved, sort_keys=False))
+    write_text(saved, yaml.safe_dump(resolved, sort_keys=False))
     return out
 
 
@@ -236,7 +269,10 @@ def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
     log_dir = out / "logs"
     if config.logging != "none":
         log_dir.mkdir(exist_ok=True)
-    store = Store(out / JOURNAL)
+    try:
+        store = Store(out / JOURNAL)
+    except InputError as e:
+        raise CampaignError(str(e)) from None
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[recovered]} recovered"), _RateColumn(),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
@@ -244,14 +280,41 @@ def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
     try:
         with Progress(*columns, console=Console(stderr=True), disable=not show_progress) as bar:
             runner = _Runner(store, executor, log_dir, config.logging, bar)
-            results = _execute(runner, plan)
-            ordered = plan_order(plan, [[x for x, _ in r.evaluations] for r in results])
-            records = store.records([t.spec.trial_id for t in ordered])
-            if config.logging == "boundary":
-                _boundary_logs(runner, ordered, records)
+            try:
+                results = _execute(runner, plan)
+                ordered = plan_order(plan, [[x for x, _ in r.evaluations] for r in results])
+                records = store.records([t.spec.trial_id for t in ordered])
+                if config.logging == "boundary":
+                    _boundary_logs(runner, ordered, records)
+            except FAULTS as e:
+                raise _interrupted(runner, e) from e
     finally:
         executor.shutdown(wait=True, cancel_futures=True)
         store.close()
+    try:
+        return _export(out, config, plan, results, ordered, records, runner.reused, t0)
+    except OSError as e:
+        raise CampaignInterruptedError(f"campaign interrupted while writing its outputs ({e}); every "
+                                  f"trial is in {out / JOURNAL}: run it again with --resume") from e
+
+
+def _interrupted(runner: _Runner, fault: BaseException) -> CampaignInterruptedError:
+    """Journal what finished and the fault; the exception that says so in one line."""
+    what = (f"a worker process died ({type(fault).__name__})" if isinstance(fault, BrokenProcessPool)
+            else f"{type(fault).__name__}: {fault}")
+    for journal in (lambda: runner.store.note(what), runner.salvage):
+        with contextlib.suppress(*FAULTS):  # a full disk: what was journalled stays
+            journal()
+    n = len(runner.store.done_ids())
+    return CampaignInterruptedError(f"campaign interrupted: {what}; {n} finished trials are in "
+                               f"{runner.store.path}: run it again with --resume")
+
+
+def _export(out: Path, config: CampaignConfig, plan: Plan, results: list[SearchResult],
+            ordered: list[PlannedTrial], records: list[dict], reused: int,
+            t0: float) -> CampaignResult:
+    """Parquet, plots and report of a finished campaign, each written atomically."""
+    log_dir = out / "logs"
     df = frame(records, [t.entry for t in ordered])
     parquet = export_parquet(out / "trials.parquet", records, [t.entry for t in ordered])
     plots = write_plots(out / "plots", df, config)
@@ -265,7 +328,7 @@ def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
         wanted = set(boundary_ids(records))
         logged = [r for r in records if r["trial_id"] in wanted]
     logs = [p for r in logged for p in log_paths(log_dir, r) if p.exists()]
-    return CampaignResult(out, config.name, **counts, reused=runner.reused, summary=summary,
+    return CampaignResult(out, config.name, **counts, reused=reused, summary=summary,
                           searches=searches, parquet=parquet, report=report, plots=plots,
                           logs=logs, elapsed_s=round(time.perf_counter() - t0, 3))
 

@@ -18,6 +18,8 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from pushlab.validate import InputError
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   rich_markup_mode="markdown",
                   help="pushlab: humanoid push-recovery laboratory (Yin & van de Panne 2007).")
@@ -120,7 +122,10 @@ def parse_floats(name: str, text: str, minimum: float | None = None) -> list[flo
 
 
 def parse_directions(text: str) -> list[float]:
-    return parse_floats("--directions", text)
+    """Comma-separated directions [deg]: any finite angles, normalised to (-180, 180]."""
+    from pushlab.validate import normalised_deg
+
+    return [normalised_deg(d) for d in parse_floats("--directions", text)]
 
 
 def check_names(strategy: str | None = None, variant: str | None = None) -> None:
@@ -162,5 +167,8 @@ def main() -> None:
             sys.stderr.write(f"error: {message}\n")
         sys.exit(e.exit_code)
     except FileNotFoundError as e:  # an input the command needs is missing, e.g. a control table
+        sys.stderr.write(f"error: {e}\n")
+        sys.exit(2)
+    except InputError as e:  # bad input found by a library reader (pushlab.validate)
         sys.stderr.write(f"error: {e}\n")
         sys.exit(2)

@@ -35,6 +35,8 @@ from pushlab.cli.app import (
     policy_options,
     print_table,
 )
+from pushlab.cli.outputs import OVERWRITE_HELP, check_output
+from pushlab.validate import number
 
 
 def _record_table(record: dict) -> Table:
@@ -48,48 +50,75 @@ def _record_table(record: dict) -> Table:
 @app.command()
 def trial(
     strategy: Annotated[str, typer.Option(help="Balance strategy (see `pushlab strategies`).")] = "stance",
-    direction: Annotated[float, typer.Option(help="Push direction [deg], CCW from +x (0 = forward).")] = 0.0,
-    impulse: Annotated[float | None, typer.Option(help="Push impulse ΔP [kg m/s].")] = None,
-    force: Annotated[float | None, typer.Option(help="Push force [N] (instead of --impulse).")] = None,
-    duration: Annotated[float, typer.Option(help="Push duration [s].")] = 0.2,
+    direction: Annotated[float, typer.Option(
+        help="Push direction [deg], CCW from +x (0 = forward); any finite angle, recorded "
+             "normalised to (-180, 180].")] = 0.0,
+    impulse: Annotated[float | None, typer.Option(
+        help="Push impulse ΔP [kg m/s], from 0 to 3x the model's capturability limit "
+             "(the largest impulse any number of steps can capture, `pushlab limits --steps N`).")] = None,
+    force: Annotated[float | None, typer.Option(
+        help="Push force [N] (instead of --impulse); force x duration within --impulse's bound.")] = None,
+    duration: Annotated[float, typer.Option(
+        help="Push duration [s], from one physics step (0.001 s) to the judging time "
+             "(--settle); a duration that is not whole steps gets its last step's share, so "
+             "the trial receives exactly the impulse (record: delivered_impulse_kgms).")] = 0.2,
+    settle: Annotated[float, typer.Option(help="Judging time after the push [s], > 0 and <= 60.")] = 5.0,
     kind: Annotated[str, typer.Option(help="Push model: force (chest pulse) or kick (ΔV = ΔP/M).")] = "force",
     variant: Annotated[str, typer.Option(help="Model variant (see `pushlab model --help`).")] = "nominal",
-    seed: Annotated[int, typer.Option(help="Seed of the initial-state perturbation.")] = 0,
-    noise: Annotated[float, typer.Option(help="Std of the initial joint perturbation [rad].")] = 0.0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the initial-state perturbation (>= 0).")] = 0,
+    noise: Annotated[float, typer.Option(
+        help="Std of the initial joint perturbation [rad], from 0 to π.")] = 0.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the trial record as JSON.")] = False,
     mcap: Annotated[Path | None, typer.Option(callback=output_path,
                                               help="Write the trial to this MCAP file.")] = None,
     rrd: Annotated[Path | None, typer.Option(callback=output_path,
                                              help="Write the trial to this rerun .rrd file.")] = None,
     policy: Annotated[str | None, typer.Option(help=POLICY_HELP)] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Run one push trial and print its record."""
+    import math
+
+    from pushlab.atomic import atomic_path
+    from pushlab.search import bounds
     from pushlab.sim.push import PushSpec
     from pushlab.trials.run import run_trial
     from pushlab.trials.spec import TrialSpec
+    from pushlab.validate import angle, number
 
     if (impulse is None) == (force is None):
         raise BadInput("give exactly one of --impulse KGMS or --force N")
-    check_finite("--direction", direction)
-    check_finite("--impulse", impulse, 0.0)
-    check_finite("--force", force, 0.0)
-    check_finite("--duration", duration, 0.0, strictly=True)
-    check_finite("--noise", noise, 0.0)
     check_names(strategy, variant)
     if kind not in ("force", "kick"):
         raise BadInput(f"unknown push kind {kind!r} (known: force, kick)")
-    force_n = force if force is not None else impulse / duration
+    direction = angle("--direction", direction)
+    settle_s = bounds.settle("--settle", settle)
+    duration_s = bounds.duration("--duration", duration, variant, settle_s)
+    noise_rad = number("--noise", noise, 0.0, maximum=math.pi)
+    if force is not None:
+        force_n = bounds.force("--force", force, variant, duration_s)
+    else:
+        force_n = bounds.impulse("--impulse", impulse, variant) / duration_s
+    if mcap is not None and rrd is not None and mcap.absolute() == rrd.absolute():
+        raise BadInput(f"--mcap and --rrd name the same file {str(mcap)!r}")
+    for option, path, file_kind in (("--mcap", mcap, "mcap"), ("--rrd", rrd, "rrd")):
+        if path is not None:
+            check_output(option, path, file_kind, overwrite)
     options = policy_options([strategy], policy).get(strategy, {})
-    spec = TrialSpec(strategy, PushSpec(direction, force_n, duration, kind=kind), variant=variant,
-                     seed=seed, init_noise_rad=noise, options=options)
+    spec = TrialSpec(strategy, PushSpec(direction, force_n, duration_s, kind=kind), variant=variant,
+                     seed=seed, settle_s=settle_s, init_noise_rad=noise_rad, options=options)
     with err.status(f"simulating {strategy} push {spec.push.impulse_kgms:g} kg m/s at {direction:g}°"):
         result = run_trial(spec)
     if mcap is not None:
         from pushlab.log.mcap_log import write_mcap
-        err.print(f"MCAP written to {write_mcap(mcap, result)}")
+        with atomic_path(mcap) as tmp:
+            write_mcap(tmp, result)
+        err.print(f"MCAP written to {mcap}")
     if rrd is not None:
         from pushlab.log.rerun_log import write_rrd
-        err.print(f"rerun recording written to {write_rrd(rrd, result)}")
+        with atomic_path(rrd) as tmp:
+            write_rrd(tmp, result)
+        err.print(f"rerun recording written to {rrd}")
     err.print(_record_table(result.record))
     rec = result.record
     verdict = "recovered" if rec["recovered"] else f"not recovered ({rec['failure_reason']})"
@@ -164,8 +193,11 @@ def maxpush(
     check_names(strategy, variant)
     if above is not None:
         check_names(above)
-    check_finite("--tol", tol, 0.0, strictly=True)
-    check_finite("--grid", grid, 0.0, strictly=True)
+    from pushlab.search import bounds
+
+    ceiling = bounds.impulse_ceiling_kgms(variant)
+    number("--tol", tol, 0.0, strictly=True, maximum=ceiling)
+    number("--grid", grid, 0.0, strictly=True, maximum=ceiling)
     options = policy_options([strategy], policy).get(strategy)
     with Progress(console=err, transient=True) as bar:
         floors = None
@@ -194,8 +226,9 @@ def maxpush(
 def limits(
     directions: Annotated[str, typer.Option(help="Push directions [deg], comma-separated.")] = PAPER_DIRS,
     variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
-    duration: Annotated[float, typer.Option(help="Push duration [s].")] = 0.2,
-    latency: Annotated[float | None, typer.Option(help="Reaction latency [s] (default: duration).")] = None,
+    duration: Annotated[float, typer.Option(help="Push duration [s], one physics step to 60 s.")] = 0.2,
+    latency: Annotated[float | None, typer.Option(
+        help="Reaction latency [s], 0 to 60 (default: duration).")] = None,
     steps: Annotated[str, typer.Option(help="Steps allowed: 0, 1, 2, ... or N (any number).")] = "0",
     as_json: Annotated[bool, typer.Option("--json", help="Print the bounds as JSON.")] = False,
 ) -> None:
@@ -204,8 +237,11 @@ def limits(
 
     dirs = parse_directions(directions)
     check_names(variant=variant)
-    check_finite("--duration", duration, 0.0, strictly=True)
-    check_finite("--latency", latency, 0.0)
+    from pushlab.search import bounds
+
+    bounds.duration("--duration", duration, variant, bounds.MAX_SETTLE_S)
+    if latency is not None:
+        number("--latency", latency, 0.0, maximum=bounds.MAX_SETTLE_S)
     n_steps = _parse_steps(steps)
     results = run_limits(dirs, variant=variant, duration_s=duration, latency_s=latency, steps=n_steps)
     if as_json:
@@ -235,6 +271,7 @@ def sagittal_bound(
     plot: Annotated[Path | None, typer.Option(callback=output_path,
                                               help="Draw each solve's motion to this PNG.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the bounds as JSON.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Optimal-control bound on the impulse recoverable in place (sagittal plane): what any
     controller of the chosen joints can at best recover."""
@@ -264,6 +301,8 @@ def sagittal_bound(
     if nodes < 30 or nodes % 15:
         raise BadInput(f"--nodes: a multiple of 15 from 30 (the 0.2 s push must span whole "
                        f"intervals), got {nodes}")
+    if plot is not None:
+        check_output("--plot", plot, "png", overwrite)
     caps = parse_floats("--hip-max-deg", hip_max_deg) if hip_max_deg.strip() else [None]
     body = sagittal_body(variant)
     for cap in caps:
@@ -306,22 +345,30 @@ def campaign(
     config: Annotated[Path, typer.Argument(help="Campaign YAML (schema: README \"Campaigns\").")],
     out: Annotated[Path, typer.Option(callback=output_path,
                                       help="Output directory (must be empty unless --resume).")],
-    workers: Annotated[int | None, typer.Option(help="Trials at once (default: all cores).")] = None,
+    workers: Annotated[int | None, typer.Option(
+        help="Trials at once (default: all cores; local: at most four per core).")] = None,
     engine: Annotated[str, typer.Option(help="local (processes) or ray.")] = "local",
     ray_address: Annotated[str | None, typer.Option(help="Ray cluster (default: local Ray).")] = None,
     resume: Annotated[bool, typer.Option(help="Continue the campaign journalled in --out.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
-    """Run a campaign of trials from a YAML config: journal, Parquet, report, plots, logs."""
+    """Run a campaign of trials from a YAML config: journal, Parquet, report, plots, logs.
+
+    A fault (a worker killed, a full disk) stops it with one line (exit 1); every finished
+    trial is in the journal and `--resume` completes the campaign."""
     from pushlab.campaign.report import direction_label
-    from pushlab.campaign.run import run_campaign
+    from pushlab.campaign.run import CampaignInterruptedError, run_campaign
     from pushlab.validate import InputError
 
+    check_output("--out", out, "dir")
     try:
         result = run_campaign(config, out, workers=workers, engine=engine,
                               ray_address=ray_address, resume=resume)
     except InputError as e:
         raise BadInput(str(e)) from None
+    except CampaignInterruptedError as e:
+        err.print(f"error: {e}", markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(1) from None
     if as_json:
         emit_json(result.to_dict())
         return
@@ -363,14 +410,23 @@ def view(path: Annotated[Path, typer.Argument(help="A .rrd recording.")]) -> Non
 @app.command("recover-mcap")
 def recover_mcap(
     src: Annotated[Path, typer.Argument(help="A truncated MCAP file (writer killed).")],
-    dst: Annotated[Path, typer.Argument(help="Where to write the recovered file.")],
+    dst: Annotated[Path, typer.Argument(help="Where to write the recovered file (not SRC).")],
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Restore an MCAP file whose writer was killed mid-write."""
+    from pushlab.atomic import atomic_path
+    from pushlab.cli.outputs import starts_with_magic
     from pushlab.log.mcap_log import recover_mcap as recover
 
     if not src.is_file():
         raise BadInput(f"no such file: {src}")
-    n = recover(src, dst)
+    check_output("DST", dst, "mcap", overwrite)
+    if dst.exists() and dst.samefile(src):
+        raise BadInput(f"DST {str(dst)!r} is SRC: recover into another file")
+    if not starts_with_magic(src, "mcap"):
+        raise BadInput(f"SRC {str(src)!r} is not an MCAP file (no MCAP magic at its start)")
+    with atomic_path(dst) as tmp:
+        n = recover(src, tmp)
     err.print(f"recovered {n} messages into {dst}")
 
 
@@ -382,10 +438,11 @@ def bench(
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
     """Controlled vs raw stepping of the same pushed trial, as a ratio in one run."""
+    from pushlab.search import bounds
     from pushlab.trials.bench import bench as run_bench
 
     check_names(strategy)
-    check_finite("--impulse", impulse, 0.0)
+    bounds.impulse("--impulse", impulse, "nominal")
     with err.status("benchmarking"):
         result = run_bench(repeats, impulse, strategy)
     if as_json:
@@ -419,6 +476,7 @@ def rl_train(
     from pushlab.rl.config import ConfigError, load_config
     from pushlab.rl.train import NoRunError, latest_checkpoint, train
 
+    check_output("--out", out, "dir")
     if resume:
         try:
             latest_checkpoint(out)
@@ -433,7 +491,7 @@ def rl_train(
         cfg = load_config(config)
     except ConfigError as e:
         raise BadInput(str(e)) from None
-    if not resume and out.exists() and (not out.is_dir() or any(out.iterdir())):
+    if not resume and out.exists() and any(out.iterdir()):
         raise BadInput(f"--out must be a new or empty directory, got {str(out)!r} (or --resume)")
 
     columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:,}/{task.total:,}"),
@@ -477,7 +535,7 @@ def rl_eval(
     policy: Annotated[Path, typer.Option(help="An exported policy directory (e.g. policies/ppo).")],
     directions: Annotated[str, typer.Option(help="Push directions [deg], comma-separated.")] = PAPER_DIRS,
     impulses: Annotated[str, typer.Option(help="Impulses [kg m/s], comma-separated.")] = EVAL_IMPULSES,
-    settle: Annotated[float, typer.Option(help="Judging time after the push [s].")] = 5.0,
+    settle: Annotated[float, typer.Option(help="Judging time after the push [s], > 0 and <= 60.")] = 5.0,
     as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
 ) -> None:
     """Run an exported policy in the environment on every direction x impulse."""
@@ -487,8 +545,10 @@ def rl_eval(
     from pushlab.rl.train import evaluate
 
     dirs = parse_directions(directions)
-    imps = parse_floats("--impulses", impulses, 0.0)
-    check_finite("--settle", settle, 0.0, strictly=True)
+    from pushlab.search import bounds
+
+    imps = [bounds.impulse("--impulses", x, "nominal") for x in parse_floats("--impulses", impulses, 0.0)]
+    bounds.settle("--settle", settle)
     try:
         MLPPolicy.load(policy)
     except (ValueError, KeyError) as e:
@@ -536,7 +596,10 @@ def compare(
         raise BadInput(f"--strategies must name at least one strategy, got {strategies!r}")
     dirs = parse_directions(directions)
     check_names(variant=variant)
-    check_finite("--low", low, 0.0)
+    from pushlab.search import bounds
+
+    bounds.impulse("--low", low, variant)
+    bounds.impulse("--high", high, variant)
     check_finite("--high", high, low)
     for name in names:
         check_names(name)

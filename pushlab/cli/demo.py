@@ -32,7 +32,7 @@ def comparison_table(rows: list[dict], strategies: tuple[str, ...] = DEMO_STRATE
 
 @app.command()
 def demo(
-    out: Annotated[Path, typer.Option(callback=output_path, help="Output directory (replaced).")]
+    out: Annotated[Path, typer.Option(callback=output_path, help="Output directory (new or empty).")]
         = Path("out/demo"),
     workers: Annotated[int | None, typer.Option(help="Trials at once (default: all cores).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
@@ -40,8 +40,10 @@ def demo(
     """The headline: mixed, ppo and hip in the paper's five directions beside Table I,
     success maps, the domains figure and one recorded stepping recovery."""
     from pushlab.campaign.demo import run_demo
+    from pushlab.cli.outputs import check_output
     from pushlab.validate import InputError
 
+    check_output("--out", out, "dir")
     try:
         result = run_demo(out, workers=workers, show_progress=not as_json)
     except InputError as e:

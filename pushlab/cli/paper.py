@@ -28,6 +28,7 @@ from pushlab.cli.app import (
     policy_options,
     print_table,
 )
+from pushlab.cli.outputs import OVERWRITE_HELP, check_output
 
 T = TypeVar("T")
 
@@ -53,6 +54,7 @@ def search_steps(
         help="Control table to extend: its samples are kept, the config's pushes it lacks "
              "are searched and added.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the samples as JSON.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Find the most robust step controls (θs, θl) per sample push and save the table."""
     from pushlab.control.tables import ControlTable
@@ -66,6 +68,7 @@ def search_steps(
     )
     from pushlab.search.steps import search_steps as run_search
 
+    check_output("--out", out, "json", overwrite)
     cfg = _read_config(config, load_config)
     base = None
     if extend is not None:
@@ -126,6 +129,7 @@ def refine(
     from pushlab.search.refine import kept_round, load_refine_config, max_push_cell
     from pushlab.search.refine import refine as run_refine
 
+    check_output("--out", out, "dir")
     cfg = _read_config(config, load_refine_config)
     for key in ("table", "domains"):
         if not Path(getattr(cfg, key)).exists():
@@ -167,11 +171,13 @@ def refine(
 def plot_controls(
     table: Annotated[Path, typer.Argument(help="A control table (policies/single-step.json).")],
     out: Annotated[Path, typer.Option(callback=output_path, help="PNG to write.")] = Path("controls.png"),
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Draw θs(v) and θl(v) with the sample points (paper Fig. 2)."""
     from pushlab.control.tables import ControlTable
     from pushlab.search.controls_plot import plot_controls as draw
 
+    check_output("--out", out, "png", overwrite)
     try:
         loaded = ControlTable.load(table)
     except (OSError, ValueError, KeyError) as e:
@@ -193,6 +199,7 @@ def domains(
     variant: Annotated[str, typer.Option(help="Model variant.")] = "nominal",
     workers: Annotated[int | None, typer.Option(min=1, help="Processes (default: all cores).")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the max-push results as JSON.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help=OVERWRITE_HELP)] = False,
 ) -> None:
     """Each strategy's max push per direction, the nested hulls and domains (paper V, Fig. 3)."""
     from pushlab.control.domains import ORDER
@@ -207,6 +214,8 @@ def domains(
                            f"({', '.join(ORDER)})")
     check_names(variant=variant)
     dirs = tuple(parse_directions(directions))
+    check_output("--out", out, "json", overwrite)
+    check_output("--plot", plot or out.with_suffix(".png"), "png", overwrite)
     with Progress(console=err, transient=True) as bar:
         task = bar.add_task("domains", total=len(names) * len(dirs))
         found, results = build_domains(names, dirs, variant, workers=workers,

@@ -13,9 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from pushlab.model import names as N
+from pushlab.validate import load_yaml
 
 ROLE_PREFIXES = ("swing_", "stance_")
 CONDITIONS = ("time_s", "swing_contact", "com_speed_below_mps")
@@ -79,7 +78,7 @@ class PoseControlGraph:
 
     @staticmethod
     def load(path: str | Path) -> PoseControlGraph:
-        return PoseControlGraph.from_dict(yaml.safe_load(Path(path).read_text()))
+        return PoseControlGraph.from_dict(load_yaml(path, "pose control graph"))
 
 
 def _role_joint(role_name: str) -> tuple[str, str]:

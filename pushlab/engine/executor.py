@@ -11,12 +11,14 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import threading
+import time
 import traceback
 from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from pushlab.engine.forkserver_preload import POOL_PARENT_ENV, die_with_parent_linux
 from pushlab.engine.logs import log_now, write_logs
 from pushlab.engine.ordered import map_in_order
 from pushlab.trials.run import error_record, run_trial
@@ -40,6 +42,49 @@ def pin_blas_threads() -> None:
     (the forkserver and its children inherit the environment)."""
     for var in BLAS_THREAD_VARS:
         os.environ.setdefault(var, "1")
+
+
+MAX_LOCAL_WORKERS = 4 * (os.cpu_count() or 1)
+"""The most local worker processes: four per core (more only oversubscribe the cores)."""
+PARENT_POLL_S = 0.5
+"""How often a worker checks that the process that started the pool is alive [s]."""
+FORKSERVER_PRELOAD = ("__main__", "pushlab.engine.forkserver_preload", "pushlab.engine.executor")
+"""Modules the forkserver imports before it forks workers: its own death with the parent
+(:mod:`pushlab.engine.forkserver_preload`), and this module, so that workers start with the
+trial code imported and reach :func:`die_with_parent` at once."""
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs (a zombie, killed but not yet reaped, does not)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            return f.read().rsplit(b")", 1)[1].split()[0] != b"Z"
+    except OSError:
+        return True  # no /proc: kill(pid, 0) is all there is
+
+
+def die_with_parent(main_pid: int) -> None:
+    """Worker initializer: end this worker when the process that started the pool dies, so
+    a killed campaign leaves no process behind. A forkserver worker's parent is the
+    forkserver, which itself stays up while any worker lives; so a thread watches
+    ``main_pid`` (PARENT_POLL_S), and on Linux PR_SET_PDEATHSIG also ends the worker at
+    once if the forkserver dies (which itself dies with ``main_pid``,
+    :mod:`pushlab.engine.forkserver_preload`). With the workers gone the resource tracker
+    sees its pipe close and exits."""
+    die_with_parent_linux()
+
+    def watch() -> None:
+        while _alive(main_pid):
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="pushlab-parent-watch", daemon=True).start()
 
 
 def run_one(spec: TrialSpec, log_dir: str | None = None, policy: str = "none") -> dict:
@@ -91,7 +136,10 @@ class LocalPool(ProcessPoolExecutor):
 
     def __init__(self, workers: int) -> None:
         pin_blas_threads()
-        super().__init__(workers, mp_context=mp.get_context(MP_START_METHOD))
+        os.environ[POOL_PARENT_ENV] = str(os.getpid())
+        mp.set_forkserver_preload(list(FORKSERVER_PRELOAD))
+        super().__init__(workers, mp_context=mp.get_context(MP_START_METHOD),
+                         initializer=die_with_parent, initargs=(os.getpid(),))
         self.capacity = workers
 
 
@@ -128,6 +176,8 @@ def check_engine(engine: str, workers: int | None) -> None:
         raise InputError(f"--engine: unknown engine {engine!r} (known: {', '.join(ENGINES)})")
     if workers is not None and workers < 1:
         raise InputError(f"--workers: must be >= 1, got {workers}")
+    if engine == "local" and workers is not None and workers > MAX_LOCAL_WORKERS:
+        raise InputError(f"--workers: must be <= {MAX_LOCAL_WORKERS} (four per core), got {workers}")
     if engine == "ray":
         try:
             import ray  # noqa: F401

@@ -30,16 +30,17 @@ from __future__ import annotations
 import math
 import typing
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from pushlab.engine.executor import MAX_LOCAL_WORKERS
 from pushlab.model.params import VARIANTS
+from pushlab.search import bounds
+from pushlab.validate import InputError, load_yaml, normalised_deg
 
 
-class ConfigError(ValueError):
+class ConfigError(InputError):
     """Bad training config; the message is one line naming the key and the value."""
 
 
@@ -238,9 +239,37 @@ def _build(cls: type, raw: Any, prefix: str = "") -> Any:
     return cls(**values)
 
 
+def _check_bounds(cfg: TrainConfig) -> None:
+    """The push and time bounds of :mod:`pushlab.search.bounds` (variant dependent)."""
+    env, variant = cfg.env, cfg.env.variant
+    bounds.settle("env.settle_s", env.settle_s)
+    bounds.settle("eval.settle_s", cfg.eval.settle_s)
+    bounds.duration("env.duration_s", env.duration_s, variant, env.settle_s)
+    bounds.duration("env.control_dt_s", env.control_dt_s, variant, env.settle_s)
+    if env.push_start_range_s[1] > bounds.MAX_SETTLE_S:
+        raise ConfigError(f"env.push_start_range_s: must be <= {bounds.MAX_SETTLE_S:g} s, "
+                          f"got {env.push_start_range_s}")
+    c = cfg.curriculum
+    for key in ("impulse_min_kgms", "impulse_max_start_kgms", "impulse_max_end_kgms"):
+        bounds.impulse(f"curriculum.{key}", getattr(c, key), variant)
+    for i, x in enumerate(cfg.eval.impulses_kgms):
+        bounds.impulse(f"eval.impulses_kgms[{i}]", x, variant)
+    if cfg.n_envs > MAX_LOCAL_WORKERS:
+        raise ConfigError(f"n_envs: must be <= {MAX_LOCAL_WORKERS} (four per core), got {cfg.n_envs}")
+
+
 def parse_config(raw: Any) -> TrainConfig:
-    """A validated :class:`TrainConfig` from a parsed YAML mapping."""
+    """A validated :class:`TrainConfig` from a parsed YAML mapping; the evaluation
+    directions normalised to (-180, 180]."""
     cfg = _build(TrainConfig, raw)
+    try:
+        _check_bounds(cfg)
+    except ConfigError:
+        raise
+    except InputError as e:
+        raise ConfigError(str(e)) from None
+    cfg = replace(cfg, eval=replace(cfg.eval, directions_deg=[
+        normalised_deg(d) for d in cfg.eval.directions_deg]))
     c = cfg.curriculum
     if c.impulse_max_start_kgms < c.impulse_min_kgms:
         raise ConfigError(f"curriculum.impulse_max_start_kgms: must be >= impulse_min_kgms, "
@@ -251,11 +280,9 @@ def parse_config(raw: Any) -> TrainConfig:
 
 
 def load_config(path: Path) -> TrainConfig:
-    """Read and validate a training config YAML file."""
+    """Read and validate a training config YAML file (:func:`pushlab.validate.load_yaml`)."""
     try:
-        raw = yaml.safe_load(Path(path).read_text())
-    except OSError as e:
-        raise ConfigError(f"cannot read config {path}: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
+        raw = load_yaml(path)
+    except InputError as e:
+        raise ConfigError(str(e)) from None
     return parse_config(raw)

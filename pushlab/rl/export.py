@@ -12,6 +12,7 @@ from safetensors.numpy import save_file
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+from pushlab.atomic import atomic_dir
 from pushlab.control.mlp_policy import META_FILE, POLICY_FORMAT, WEIGHTS_FILE
 
 
@@ -41,8 +42,6 @@ def export_policy(model: PPO, vec_normalize: VecNormalize | None, out_dir: Path,
     tensors["obs_mean"] = np.asarray(mean, dtype=np.float64)
     tensors["obs_var"] = np.asarray(var, dtype=np.float64)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    save_file({k: np.ascontiguousarray(v) for k, v in tensors.items()}, str(out_dir / WEIGHTS_FILE))
     meta = {
         "format": POLICY_FORMAT,
         "architecture": {"hidden": [int(layer.out_features) for layer in linears],
@@ -60,5 +59,7 @@ def export_policy(model: PPO, vec_normalize: VecNormalize | None, out_dir: Path,
         "num_timesteps": int(model.num_timesteps),
         **(extra or {}),
     }
-    (out_dir / META_FILE).write_text(json.dumps(meta, indent=2) + "\n")
+    with atomic_dir(out_dir) as tmp:  # a policy is replaced whole: weights and meta agree
+        save_file({k: np.ascontiguousarray(v) for k, v in tensors.items()}, str(tmp / WEIGHTS_FILE))
+        (tmp / META_FILE).write_text(json.dumps(meta, indent=2) + "\n")
     return out_dir

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from pushlab.atomic import atomic_path, save_figure, write_text
 from pushlab.rl.config import EnvConfig, TrainConfig
 from pushlab.rl.env import PushRecoveryEnv
 from pushlab.sim.push import PushSpec
@@ -79,9 +80,7 @@ def _segments(out: Path) -> list[dict]:
 
 
 def _save_segments(out: Path, segments: list[dict]) -> None:
-    tmp = out / f".{RUNS_FILE}.tmp"
-    tmp.write_text(json.dumps(segments, indent=2) + "\n")
-    tmp.replace(out / RUNS_FILE)
+    write_text(out / RUNS_FILE, json.dumps(segments, indent=2) + "\n")
 
 
 def curriculum_max_kgms(cfg: TrainConfig, timesteps: int) -> float:
@@ -117,7 +116,7 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
     for sub in ("monitor", "logs", "checkpoints", "eval"):
         (out / sub).mkdir(parents=True, exist_ok=True)
     if not resume:
-        (out / "config.yaml").write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+        write_text(out / "config.yaml", yaml.safe_dump(cfg.to_dict(), sort_keys=False))
     fns = [partial(_monitored, cfg, i, out / "monitor", segment) for i in range(cfg.n_envs)]
     venv = (SubprocVecEnv(fns, start_method="forkserver") if cfg.vec_env == "subproc"
             else DummyVecEnv(fns))
@@ -199,8 +198,10 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
     wall_s = time.perf_counter() - t0
     segments[-1].update(end_timesteps=int(model.num_timesteps), wall_time_s=round(wall_s, 1))
     _save_segments(out, segments)
-    model.save(out / "final_model")
-    venv.save(str(out / "final_vecnormalize.pkl"))
+    with atomic_path(out / "final_model.zip") as tmp:
+        model.save(tmp)
+    with atomic_path(out / "final_vecnormalize.pkl") as tmp:
+        venv.save(str(tmp))
     export_policy(model, venv, out / "final_policy", env_dict, meta)
     if not (out / "policy").is_dir():
         export_policy(model, venv, out / "policy", env_dict, meta)
@@ -210,7 +211,7 @@ def train(cfg: TrainConfig, out: Path, progress: Callable[[int], None] | None = 
                "wall_time_s": round(total_wall_s, 1), "segments": len(segments),
                "steps_per_s": round((model.num_timesteps - start_steps) / max(wall_s, 1e-9), 1),
                "policy": str(out / "policy"), "learning_curve": str(learning_curve(out))}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
 
 
@@ -274,7 +275,7 @@ def learning_curve(out: Path, path: Path | None = None) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 

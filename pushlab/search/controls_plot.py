@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from pushlab.atomic import save_figure
 from pushlab.control.tables import ControlTable
 
 GRID_POINTS = 60
@@ -37,7 +38,5 @@ def plot_controls(table: ControlTable, path: str | Path) -> Path:
         ax.set_title(f"{label}: {len(v)} samples")
         ax.set_aspect("equal")
     fig.suptitle(f"{table.strategy} controls c(v), thin-plate spline (paper Fig. 2)")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    path = save_figure(fig, path, dpi=120)
     return path

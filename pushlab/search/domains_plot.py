@@ -9,6 +9,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
+from pushlab.atomic import save_figure
 from pushlab.control.domains import ORDER, Domains, mirrored
 
 COLOURS = {"hip": "tab:green", "single-step": "tab:blue", "double-step": "tab:purple",
@@ -41,7 +42,5 @@ def plot_domains(domains: Domains, path: str | Path) -> Path:
         ax.legend(loc="upper right", fontsize=8)
         ax.set_title(title, fontsize=9)
     fig.suptitle(f"Strategy domains, {domains.variant}, {domains.duration_s:g} s pushes (paper Fig. 3)")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    path = save_figure(fig, path, dpi=120)
     return path

@@ -19,6 +19,7 @@ it fell (:func:`maxpush_check`).
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field, replace
@@ -29,17 +30,30 @@ import pandas as pd
 from scipy import ndimage
 from scipy.spatial import Delaunay
 
+from pushlab.atomic import write_text
 from pushlab.control.domains import ORDER, Domains
 from pushlab.control.stepping import TABLE_STRATEGIES
 from pushlab.control.tables import ControlSample, ControlTable
 from pushlab.engine.executor import run_in_order
+from pushlab.model.params import VARIANTS
+from pushlab.search import bounds
 from pushlab.search.domains import push_end_velocity_mps
 from pushlab.search.maxpush import maxpush
 from pushlab.search.steps import SearchConfigError, has_push, read_mapping, search_push
 from pushlab.search.success_map import success_map
 from pushlab.sim.push import PushSpec, polar_force
 from pushlab.trials.spec import TrialSpec
-from pushlab.validate import InputError, parse_axis
+from pushlab.validate import (
+    InputError,
+    angles,
+    choice,
+    fail,
+    grid_count,
+    integer,
+    mapping,
+    number,
+    parse_axis,
+)
 
 _KEYS = {"strategy", "variant", "table", "domains", "duration_s", "fx_n", "fy_n",
          "window_rad", "window_cells", "search_refine_rounds", "rounds", "maxpush_directions_deg"}
@@ -86,50 +100,50 @@ class RoundResult:
 def _range(raw: object, key: str) -> tuple[float, ...]:
     """``{start, stop, step}`` [N] → the values from start to stop inclusive (the campaign
     config's force-grid axis)."""
-    try:
-        return tuple(parse_axis(key, raw).values())
-    except InputError as e:
-        raise SearchConfigError(str(e)) from None
+    return tuple(parse_axis(key, raw).values())
+
+
+def _pair(key: str, raw: object) -> list:
+    if not (isinstance(raw, list | tuple) and len(raw) == 2):
+        raise fail(key, f"expected two values, got {raw!r}")
+    return list(raw)
 
 
 def load_refine_config(path: str | Path) -> RefineConfig:
-    """Read and validate a refinement YAML; errors name the key and the value."""
-    raw = read_mapping(path, _KEYS)
-    for key in ("strategy", "table", "domains", "fx_n", "fy_n"):
-        if key not in raw:
-            raise SearchConfigError(f"{key}: required")
-    if raw["strategy"] not in TABLE_STRATEGIES:
-        raise SearchConfigError(f"strategy: {raw['strategy']!r} is not a stepping strategy of the "
-                                f"mixed controller with a control table ({', '.join(TABLE_STRATEGIES)})")
-    rounds = int(raw.get("rounds", 2))
-    if rounds < 1:
-        raise SearchConfigError(f"rounds: must be >= 1, got {rounds}")
-    window = tuple(float(x) for x in raw.get("window_rad", (0.3, 0.3)))
-    cells = tuple(int(x) for x in raw.get("window_cells", (5, 5)))
-    if len(window) != 2 or min(window) <= 0:
-        raise SearchConfigError(f"window_rad: expected two half-widths > 0, got {raw.get('window_rad')!r}")
-    if len(cells) != 2 or min(cells) < 2:
-        raise SearchConfigError(f"window_cells: expected two counts >= 2, got {raw.get('window_cells')!r}")
-    return RefineConfig(str(raw["strategy"]), str(raw["table"]), str(raw["domains"]),
-                        str(raw.get("variant", "nominal")), float(raw.get("duration_s", 0.2)),
-                        _range(raw["fx_n"], "fx_n"), _range(raw["fy_n"], "fy_n"),
-                        window, cells, int(raw.get("search_refine_rounds", 1)), rounds,  # type: ignore[arg-type]
-                        _directions(raw.get("maxpush_directions_deg", PAPER_DIRECTIONS_DEG)))
-
-
-def _directions(raw: object) -> tuple[float, ...]:
-    """``maxpush_directions_deg``: a list of angles in [-180, 180] degrees."""
-    bad = SearchConfigError(f"maxpush_directions_deg: expected a list of angles in [-180, 180] "
-                            f"degrees, got {raw!r}")
-    if not isinstance(raw, (list, tuple)):
-        raise bad
+    """Read and validate a refinement YAML; errors name the key and the value. The push
+    duration and the force grid's impulses are within :mod:`pushlab.search.bounds`."""
     try:
-        out = tuple(float(x) for x in raw)
-    except (TypeError, ValueError):
-        raise bad from None
-    if not all(-180.0 <= d <= 180.0 for d in out):
-        raise bad
-    return out
+        raw = mapping("config", read_mapping(path, _KEYS), sorted(_KEYS),
+                      ["strategy", "table", "domains", "fx_n", "fy_n"])
+        if raw["strategy"] not in TABLE_STRATEGIES:
+            raise fail("strategy", f"{raw['strategy']!r} is not a stepping strategy of the mixed "
+                                   f"controller with a control table ({', '.join(TABLE_STRATEGIES)})")
+        for key in ("table", "domains"):
+            if not isinstance(raw[key], str):
+                raise fail(key, f"must be a file path, got {raw[key]!r}")
+        variant = choice("variant", raw.get("variant", "nominal"), tuple(VARIANTS))
+        duration_s = bounds.duration("duration_s", raw.get("duration_s", 0.2), variant,
+                                     TrialSpec.settle_s)
+        fx, fy = _range(raw["fx_n"], "fx_n"), _range(raw["fy_n"], "fy_n")
+        largest_n = math.hypot(max(map(abs, fx)), max(map(abs, fy)))
+        bounds.force("fx_n, fy_n", largest_n, variant, duration_s)
+        window = tuple(number(f"window_rad[{i}]", x, 0.0, strictly=True, maximum=math.pi)
+                       for i, x in enumerate(_pair("window_rad", raw.get("window_rad", [0.3, 0.3]))))
+        cells = tuple(grid_count(f"window_cells[{i}]", x)
+                      for i, x in enumerate(_pair("window_cells", raw.get("window_cells", [5, 5]))))
+        directions = raw.get("maxpush_directions_deg", list(PAPER_DIRECTIONS_DEG))
+        if not isinstance(directions, list):
+            raise fail("maxpush_directions_deg", f"must be a list of angles [deg], got {directions!r}")
+        return RefineConfig(
+            raw["strategy"], raw["table"], raw["domains"], variant, duration_s, fx, fy,
+            window, cells,  # type: ignore[arg-type]
+            integer("search_refine_rounds", raw.get("search_refine_rounds", 1), 0),
+            integer("rounds", raw.get("rounds", 2), 1),
+            tuple(angles("maxpush_directions_deg", directions)) if directions else ())
+    except SearchConfigError:
+        raise
+    except InputError as e:
+        raise SearchConfigError(str(e)) from None
 
 
 def domain_mask(domains: Domains, strategy: str, points_n: np.ndarray) -> np.ndarray:
@@ -214,8 +228,8 @@ def refine(config: RefineConfig, out_dir: Path, executor: Executor,
     if config.maxpush_directions_deg:
         check = maxpush_check(config, domains, Path(rounds[0].table),
                               out_dir / "table.json" if kept.round > 0 else None, executor, on_check)
-        (out_dir / "maxpush.json").write_text(json.dumps(check, indent=2) + "\n")
-    (out_dir / "report.md").write_text(report(config, rounds, check))
+        write_text(out_dir / "maxpush.json", json.dumps(check, indent=2) + "\n")
+    write_text(out_dir / "report.md", report(config, rounds, check))
     return rounds
 
 
@@ -342,4 +356,4 @@ def _add_samples(table: ControlTable, result: RoundResult, config: RefineConfig,
 
 def _save_rounds(out_dir: Path, rounds: list[RoundResult]) -> None:
     body = [asdict(r) | {"failures": r.failures} for r in rounds]
-    (out_dir / "rounds.json").write_text(json.dumps(body, indent=2) + "\n")
+    write_text(out_dir / "rounds.json", json.dumps(body, indent=2) + "\n")

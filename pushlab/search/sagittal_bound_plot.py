@@ -6,6 +6,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from pushlab.atomic import save_figure
 from pushlab.search.sagittal_bound import JOINTS
 
 
@@ -32,7 +33,5 @@ def plot_bounds(results: list[dict], path: str | Path) -> Path:
     axes[0, 0].legend(loc="best", fontsize="small")
     axes[1, 0].legend(loc="best", fontsize="small")
     fig.suptitle("in-place optimal-control bound: the motion that recovers the largest push")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    path = save_figure(fig, path, dpi=110)
     return path

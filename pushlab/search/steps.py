@@ -20,13 +20,26 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
-import yaml
 from scipy import ndimage
 
 from pushlab.control.tables import ControlSample, ControlTable
 from pushlab.engine.executor import run_in_order
+from pushlab.model.params import VARIANTS
+from pushlab.search import bounds
 from pushlab.sim.push import PushSpec
 from pushlab.trials.spec import TrialSpec
+from pushlab.validate import (
+    InputError,
+    angle,
+    choice,
+    fail,
+    grid_count,
+    integer,
+    load_yaml,
+    mapping,
+    nonempty_list,
+    number,
+)
 
 PUSH_DURATION_S = 0.2
 """The protocol's push duration (docs/design.md "Push protocol")."""
@@ -34,7 +47,7 @@ _SAMPLE_KEYS = {"direction_deg", "impulses_kgms", "theta_s_rad", "theta_l_rad"}
 _TOP_KEYS = {"strategy", "variant", "refine_rounds", "samples"}
 
 
-class SearchConfigError(ValueError):
+class SearchConfigError(InputError):
     """A search-steps config names a bad key or value."""
 
 
@@ -57,44 +70,47 @@ class StepSearchConfig:
 
 
 def _axis(raw: object, key: str) -> tuple[float, ...]:
-    """``[start, stop, count]`` → ``count`` evenly spaced values from start to stop."""
-    if not (isinstance(raw, list) and len(raw) == 3 and int(raw[2]) >= 2):
+    """``[start, stop, count]`` [rad] → ``count`` (2 to 101) evenly spaced values from start
+    to stop."""
+    if not (isinstance(raw, list) and len(raw) == 3):
         raise SearchConfigError(f"{key}: expected [start, stop, count >= 2], got {raw!r}")
-    return tuple(float(x) for x in np.linspace(float(raw[0]), float(raw[1]), int(raw[2])))
+    start, stop = number(f"{key}[0]", raw[0]), number(f"{key}[1]", raw[1])
+    return tuple(float(x) for x in np.linspace(start, stop, grid_count(f"{key}[2]", raw[2])))
 
 
 def read_mapping(path: str | Path, known: set[str]) -> dict:
-    """A YAML file's top-level mapping; raises naming the first key not in ``known``."""
-    raw = yaml.safe_load(Path(path).read_text())
-    if not isinstance(raw, dict):
-        raise SearchConfigError(f"expected a mapping at the top, got {type(raw).__name__}")
-    unknown = set(raw) - known
-    if unknown:
-        raise SearchConfigError(f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(known))})")
-    return raw
+    """A YAML config's top-level mapping (:func:`pushlab.validate.load_yaml`); raises
+    :class:`~pushlab.validate.InputError` naming the first key not in ``known``."""
+    return mapping("config", load_yaml(path), sorted(known), [])
 
 
 def load_config(path: str | Path) -> StepSearchConfig:
-    """Read and validate a search-steps YAML; errors name the key and the value."""
-    raw = read_mapping(path, _TOP_KEYS)
-    samples = []
-    for k, item in enumerate(raw.get("samples") or []):
-        bad = set(item) - _SAMPLE_KEYS
-        if bad:
-            raise SearchConfigError(f"samples[{k}]: unknown key {sorted(bad)[0]!r}")
-        impulses = tuple(float(x) for x in item["impulses_kgms"])
-        if any(i <= 0 for i in impulses):
-            raise SearchConfigError(f"samples[{k}].impulses_kgms: must be > 0, got {list(impulses)}")
-        samples.append(SampleGrid(float(item["direction_deg"]), impulses,
-                                  _axis(item["theta_s_rad"], f"samples[{k}].theta_s_rad"),
-                                  _axis(item["theta_l_rad"], f"samples[{k}].theta_l_rad")))
-    if not samples:
-        raise SearchConfigError("samples: at least one sample is needed")
-    rounds = int(raw.get("refine_rounds", 1))
-    if rounds < 0:
-        raise SearchConfigError(f"refine_rounds: must be >= 0, got {rounds}")
-    return StepSearchConfig(str(raw.get("strategy", "single-step")), str(raw.get("variant", "nominal")),
-                            rounds, tuple(samples))
+    """Read and validate a search-steps YAML; errors name the key and the value. Impulses
+    are > 0 and within the variant's bound (:mod:`pushlab.search.bounds`)."""
+    try:
+        raw = read_mapping(path, _TOP_KEYS)
+        strategy = raw.get("strategy", "single-step")
+        if not isinstance(strategy, str):
+            raise fail("strategy", f"must be a strategy name, got {strategy!r}")
+        variant = choice("variant", raw.get("variant", "nominal"), tuple(VARIANTS))
+        ceiling = bounds.impulse_ceiling_kgms(variant)
+        samples = []
+        for k, item in enumerate(nonempty_list("samples", raw.get("samples"))):
+            item = mapping(f"samples[{k}]", item, sorted(_SAMPLE_KEYS), sorted(_SAMPLE_KEYS))
+            impulses = tuple(number(f"samples[{k}].impulses_kgms[{i}]", x, 0.0, strictly=True,
+                                    maximum=ceiling)
+                             for i, x in enumerate(nonempty_list(f"samples[{k}].impulses_kgms",
+                                                                 item["impulses_kgms"])))
+            samples.append(SampleGrid(angle(f"samples[{k}].direction_deg", item["direction_deg"]),
+                                      impulses,
+                                      _axis(item["theta_s_rad"], f"samples[{k}].theta_s_rad"),
+                                      _axis(item["theta_l_rad"], f"samples[{k}].theta_l_rad")))
+        rounds = integer("refine_rounds", raw.get("refine_rounds", 1), 0)
+    except SearchConfigError:
+        raise
+    except InputError as e:
+        raise SearchConfigError(str(e)) from None
+    return StepSearchConfig(strategy, variant, rounds, tuple(samples))
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
+from pushlab.atomic import save_figure
+
 
 def rows_digest(trial_ids: list[str]) -> str:
     """SHA-256 of trial ids joined by newlines."""
@@ -49,7 +51,7 @@ def success_map(path: Path, rows: pd.DataFrame, grid: bool, title: str,
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    fig.savefig(path, dpi=100, bbox_inches="tight", metadata={  # the legend beside the axes
+    save_figure(fig, path, dpi=100, bbox_inches="tight", metadata={  # the legend beside the axes
         "Title": title, "pushlab_points": str(len(rows)),
         "pushlab_recovered": str(int(ok.sum())),
         "pushlab_trial_ids_sha256": rows_digest(list(rows["trial_id"]))})

@@ -12,9 +12,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from pushlab.model.params import VARIANTS
+from pushlab.search import bounds
 from pushlab.search.limits import lipm_bound
 from pushlab.search.maxpush import maxpush
 from pushlab.search.steps import read_mapping
+from pushlab.validate import angle, choice, fail, number
 
 PAPER_ROWS: tuple[tuple[str, str, dict[str, float]], ...] = (
     ("[11]", "omnidirectional in-place only", {"forward": 20, "sideways": 30, "backward": 16.25}),
@@ -42,14 +45,18 @@ class Table1Config:
 def load_table1_config(path: str | Path) -> Table1Config:
     """Read ``configs/table1.yaml``; errors name the bad key or value."""
     raw = read_mapping(path, _KEYS)
-    dirs = {str(k): float(v) for k, v in (raw.get("directions_deg") or {}).items()}
-    if not dirs:
-        raise ValueError("directions_deg: at least one named direction is needed")
-    tol, grid = float(raw.get("tol_kgms", 1.0)), float(raw.get("grid_kgms", 5.0))
-    if tol <= 0 or grid <= 0:
-        raise ValueError(f"tol_kgms and grid_kgms must be > 0, got {tol}, {grid}")
-    return Table1Config(str(raw.get("strategy", "mixed")), str(raw.get("variant", "nominal")), dirs,
-                        tol, grid)
+    variant = choice("variant", raw.get("variant", "nominal"), tuple(VARIANTS))
+    strategy = raw.get("strategy", "mixed")
+    if not isinstance(strategy, str):
+        raise fail("strategy", f"must be a strategy name, got {strategy!r}")
+    named = raw.get("directions_deg")
+    if not isinstance(named, dict) or not named:
+        raise fail("directions_deg", f"must map names to directions [deg], got {named!r}")
+    dirs = {str(k): angle(f"directions_deg.{k}", v) for k, v in named.items()}
+    ceiling = bounds.impulse_ceiling_kgms(variant)
+    tol, grid = (number(key, raw.get(key, default), 0.0, strictly=True, maximum=ceiling)
+                 for key, default in (("tol_kgms", 1.0), ("grid_kgms", 5.0)))
+    return Table1Config(strategy, variant, dirs, tol, grid)
 
 
 def step_label(steps: int | None) -> str:

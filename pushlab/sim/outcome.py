@@ -6,6 +6,10 @@ CoM speed is under 0.05 m/s and the trunk is within 20° of upright. In-place st
 must also keep both feet where they were (no lift-off, slide under 3 cm, read at the
 centre of the sole so that a foot rolling onto an edge or its toes is not a slide); stepping
 strategies must take exactly their number of steps (a single step is one touchdown).
+A touchdown counts if the other foot was down during the swing (both feet in the air is
+the body thrown, not a step) and until the fall (the first non-foot contact or low pelvis):
+feet that hit the floor as the body goes down are not steps; ``stepping_foot`` is the first foot to lift
+of a trial that took a step, None for one that took none.
 
 :func:`classify` is a pure function of a :class:`Trace`, so the verdict can be re-derived
 from any log that holds these arrays (the MCAP test does exactly that).
@@ -85,7 +89,8 @@ def _foot_down(trace: Trace) -> np.ndarray:
 
 
 def _touchdowns(trace: Trace, down: np.ndarray) -> tuple[list[Touchdown], str | None]:
-    """Landings after a lift-off of at least LIFTOFF_MIN_S, and the first foot to lift."""
+    """Landings after a lift-off of at least LIFTOFF_MIN_S while the other foot was down
+    (both feet in the air is the body thrown, not a step), and the first foot to lift."""
     after = trace.time_s >= trace.push_start_s
     dt = float(np.median(np.diff(trace.time_s))) if len(trace.time_s) > 1 else 1e-3
     min_off = max(1, round(LIFTOFF_MIN_S / dt))
@@ -99,7 +104,7 @@ def _touchdowns(trace: Trace, down: np.ndarray) -> tuple[list[Touchdown], str | 
                 if off_run == min_off and trace.time_s[k - min_off + 1] < first_lift[0]:
                     first_lift = (float(trace.time_s[k - min_off + 1]), name)
             else:
-                if off_run >= min_off:
+                if off_run >= min_off and down[k - off_run:k, 1 - side].any():
                     touchdowns.append(Touchdown(float(trace.time_s[k]), name,
                                                 tuple(map(float, trace.sole_pos_m[k, side]))))
                 off_run = 0
@@ -122,7 +127,13 @@ def classify(trace: Trace) -> Outcome:
     slide = np.linalg.norm(trace.sole_pos_m[:, :, :2] - feet0[None, :, :2], axis=2)
     max_disp = float(slide[t >= trace.push_start_s].max(initial=0.0))
     down = _foot_down(trace)
-    touchdowns, stepping_foot = _touchdowns(trace, down)
+    non_foot = trace.contact_step[trace.contact_foot_side < 0]
+    t_non_foot = float(t[int(non_foot.min())]) if len(non_foot) else math.inf
+    t_low = _first_time(trace.pelvis_z_m < PELVIS_LOW_FRACTION * trace.standing_pelvis_z_m, t)
+    t_fall = min(t_non_foot, t_low)
+    touchdowns, first_lift = _touchdowns(trace, down)
+    touchdowns = [td for td in touchdowns if td.time_s < t_fall]
+    stepping_foot = first_lift if touchdowns else None
     speed = np.linalg.norm(trace.com_vel_mps[:, :2], axis=1)
     still = speed < SETTLED_COM_SPEED_MPS
     time_to_settle = _time_to_settle(t, still, trace.push_end_s)
@@ -133,10 +144,7 @@ def classify(trace: Trace) -> Outcome:
 
     if trace.unstable or not np.all(np.isfinite(trace.pelvis_z_m)):
         return done("sim_unstable")
-    non_foot = trace.contact_step[trace.contact_foot_side < 0]
-    t_non_foot = float(t[int(non_foot.min())]) if len(non_foot) else math.inf
-    t_low = _first_time(trace.pelvis_z_m < PELVIS_LOW_FRACTION * trace.standing_pelvis_z_m, t)
-    if math.isfinite(min(t_non_foot, t_low)):
+    if math.isfinite(t_fall):
         return done("non_foot_contact" if t_non_foot <= t_low else "pelvis_low")
     upright = trace.torso_up_z[-1] >= math.cos(math.radians(UPRIGHT_TILT_DEG))
     if not (still[-1] and upright and t[-1] >= trace.push_end_s):

@@ -66,22 +66,39 @@ def polar_force(fx_n: float, fy_n: float) -> tuple[float, float]:
     return round(math.degrees(math.atan2(fy_n, fx_n)), 9), math.hypot(fx_n, fy_n)
 
 
+STEP_SNAP = 1e-9
+"""A step share within this of 0 or 1 is 0 or 1: the step grid ``k * dt`` and the pulse's
+ends differ by rounding only (a pulse of whole steps on the grid covers whole steps)."""
+
+
+def step_share(push: PushSpec, step_start_s: float, dt_s: float) -> float:
+    """The fraction of the step ``[step_start_s, step_start_s + dt_s)`` the force pulse
+    covers. Scaling the step's force by it makes the steps deliver exactly
+    ``force_n * duration_s``, also for a pulse that is not a whole number of steps (its
+    last, or first, step gets the partial share)."""
+    overlap = min(step_start_s + dt_s, push.end_s) - max(step_start_s, push.start_s)
+    share = min(max(overlap / dt_s, 0.0), 1.0)
+    return 0.0 if share < STEP_SNAP else 1.0 if share > 1.0 - STEP_SNAP else share
+
+
 def apply_push(push: PushSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: ModelIndex,
                step_start_s: float, dt_s: float) -> np.ndarray:
     """Set this step's push on ``data`` and return the chest force [N] (zeros when off).
 
     A force pulse is the world wrench at the thorax CoM equivalent to the force at the
-    chest site: f and (p_site - p_com) × f. A kick changes the root's
-    linear velocity once, at the step containing ``start_s``.
+    chest site: f and (p_site - p_com) × f, scaled by the step's
+    :func:`step_share`. A kick changes the root's linear velocity once, at the step
+    containing ``start_s``.
     """
     data.xfrc_applied[ix.thorax_body] = 0.0
     if push.kind == "kick":
         if step_start_s <= push.start_s < step_start_s + dt_s:
             data.qvel[0:3] += push.unit * push.impulse_kgms / ix.total_mass_kg
         return np.zeros(3)
-    if not (push.start_s <= step_start_s + 0.5 * dt_s < push.end_s):
+    share = step_share(push, step_start_s, dt_s)
+    if share == 0.0:
         return np.zeros(3)
-    force = push.force_n * push.unit
+    force = (push.force_n * share if share < 1.0 else push.force_n) * push.unit
     lever = data.site_xpos[ix.chest_site] - data.xipos[ix.thorax_body]
     data.xfrc_applied[ix.thorax_body, :3] = force
     data.xfrc_applied[ix.thorax_body, 3:] = np.cross(lever, force)

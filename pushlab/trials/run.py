@@ -112,6 +112,7 @@ def trial_record(spec: TrialSpec, episode: Episode, outcome: Outcome,
     v_end = episode.com_vel_mps[k_end]
     return _record(
         spec, episode.info.total_mass_kg,
+        delivered_impulse_kgms=_round(delivered_impulse_kgms(spec, episode)),
         com_vel_at_push_end_mps=[_round(v_end[0]), _round(v_end[1])],
         recovered=outcome.recovered,
         failure_reason=outcome.failure_reason,
@@ -125,10 +126,20 @@ def trial_record(spec: TrialSpec, episode: Episode, outcome: Outcome,
         max_foot_displacement_m=_round(outcome.max_foot_displacement_m))
 
 
+def delivered_impulse_kgms(spec: TrialSpec, episode: Episode) -> float:
+    """The impulse the trial received [kg m/s]: the recorded chest force summed over the
+    steps (a pulse that is not whole steps gets its partial step's share,
+    :func:`pushlab.sim.push.step_share`); a kick's ΔP, which it adds at once."""
+    if spec.push.kind == "kick":
+        return spec.push.impulse_kgms
+    return float(np.linalg.norm(episode.push_force_n, axis=1).sum() * episode.info.timestep_s)
+
+
 def error_record(spec: TrialSpec, message: str) -> dict:
     """The record of a trial that raised: the spec's fields, ``failure_reason`` "error",
     nothing measured, and the message under ``error``."""
-    record = _record(spec, None, com_vel_at_push_end_mps=[None, None], recovered=False,
+    record = _record(spec, None, delivered_impulse_kgms=None,
+                     com_vel_at_push_end_mps=[None, None], recovered=False,
                      failure_reason="error", steps_taken=None, stepping_foot=None,
                      picked_strategy=None,
                      touchdowns=[], time_to_settle_s=None, max_foot_displacement_m=None)
