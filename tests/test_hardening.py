@@ -142,7 +142,8 @@ def test_the_impulse_ceiling_is_three_times_the_n_step_capturability_limit() -> 
 
 def test_help_states_the_bounds() -> None:
     text = " ".join(re.sub("[│╭╮╰╯─]", " ", run_cli("trial", "--help").stdout).split())
-    for phrase in ("one physics step", "judging time", "capturability limit", "(-180, 180]"):
+    for phrase in ("one physics step", "judging time", "capturability limit", "(-180, 180]",
+                   f"<= {bounds.MAX_SETTLE_S:g}"):
         assert phrase in text
 
 
@@ -336,3 +337,12 @@ def test_atomic_files_get_the_mode_a_plain_write_gives(tmp_path) -> None:
 def test_input_errors_name_the_key() -> None:
     with pytest.raises(InputError, match=r"pushes\[0\].directions_deg\[0\]"):
         parse_config(CAMPAIGN | {"pushes": [{"directions_deg": ["north"], "impulses_kgms": [1]}]})
+
+
+def test_a_refinement_normalises_its_max_push_directions(tmp_path) -> None:
+    from pushlab.search.refine import load_refine_config
+
+    path = tmp_path / "r.yaml"
+    path.write_text("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
+                    "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: [0, 270, -540]\n")
+    assert load_refine_config(path).maxpush_directions_deg == (0.0, -90.0, 180.0)

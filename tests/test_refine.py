@@ -85,7 +85,7 @@ def test_force_push_is_direction_and_impulse() -> None:
     ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
      "fy_n: {start: 0, stop: 1, step: 1}\nrounds: 0\n", "rounds"),
     ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
-     "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: [0, 270]\n", "maxpush_directions_deg"),
+     "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: [0, .nan]\n", "maxpush_directions_deg"),
     ("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
      "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: forward\n", "maxpush_directions_deg"),
 ])

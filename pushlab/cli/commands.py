@@ -59,7 +59,7 @@ def trial(
     force: Annotated[float | None, typer.Option(
         help="Push force [N] (instead of --impulse); force x duration within --impulse's bound.")] = None,
     duration: Annotated[float, typer.Option(
-        help="Push duration [s], from one physics step (0.001 s) to the judging time "
+        help="Push duration [s], from one physics step (the model's timestep) to the judging time "
              "(--settle); a duration that is not whole steps gets its last step's share, so "
              "the trial receives exactly the impulse (record: delivered_impulse_kgms).")] = 0.2,
     settle: Annotated[float, typer.Option(help="Judging time after the push [s], > 0 and <= 60.")] = 5.0,
@@ -519,6 +519,9 @@ def rl_export_onnx(
 
     if out.suffix != ".onnx":
         raise BadInput(f"OUT must end in .onnx, got {str(out)!r}")
+    for parent in out.parents:
+        if parent.exists() and not parent.is_dir():
+            raise BadInput(f"OUT: {str(parent)!r} is a file, not a folder (got {str(out)!r})")
     try:
         MLPPolicy.load(policy)
     except ValueError as e:
@@ -543,10 +546,9 @@ def rl_eval(
 
     from pushlab.control.mlp_policy import MLPPolicy
     from pushlab.rl.train import evaluate
-
-    dirs = parse_directions(directions)
     from pushlab.search import bounds
 
+    dirs = parse_directions(directions)
     imps = [bounds.impulse("--impulses", x, "nominal") for x in parse_floats("--impulses", impulses, 0.0)]
     bounds.settle("--settle", settle)
     try:

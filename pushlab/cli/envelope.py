@@ -11,7 +11,6 @@ from rich.table import Table
 from pushlab.cli.app import (
     BadInput,
     app,
-    check_finite,
     check_names,
     dash,
     emit_json,
@@ -42,10 +41,14 @@ def envelope(
     """Max and robust max push per direction over the right half-plane (mirrored for the
     left), as a campaign that resumes; a polar plot with the paper's five directions."""
     from pushlab.campaign.envelope import run_envelope, sweep_directions
-    from pushlab.validate import InputError
+    from pushlab.cli.outputs import check_output
+    from pushlab.search import bounds
+    from pushlab.validate import InputError, number
 
     check_names(strategy, variant)
-    check_finite("--grid", grid, 0.0, strictly=True)
+    number("--grid", grid, 0.0, strictly=True, maximum=bounds.impulse_ceiling_kgms(variant))
+    check_output("--out", out or Path(f"out/envelope-{strategy}"), "dir")
+    check_output("--figures", figures, "dir")
     try:
         sweep_directions(step_deg)
     except ValueError as e:
