@@ -47,6 +47,14 @@ def mostly(*valid: object) -> st.SearchStrategy[str]:
     return st.one_of(good, good, good, number_text)
 
 
+def biased(valid: st.SearchStrategy, wild: st.SearchStrategy) -> st.SearchStrategy:
+    """Three times in four ``valid``, else ``wild``: so that whole configs pass validation
+    often enough for the accepted path to be exercised too."""
+    return st.one_of(valid, valid, valid, wild)
+
+
+angles_ok = st.floats(-1e9, 1e9)
+impulses_ok = st.floats(0, 400)
 values = st.one_of(numbers, st.text(max_size=4), st.none(), st.booleans(),
                    st.lists(numbers, max_size=3), st.dictionaries(st.text(max_size=3), numbers, max_size=2))
 
@@ -151,8 +159,10 @@ def _axis():
 
 
 pushes = st.one_of(
-    st.fixed_dictionaries({"directions_deg": st.one_of(st.lists(numbers, max_size=3), values),
-                           "impulses_kgms": st.one_of(st.lists(numbers, max_size=3), values)}),
+    st.fixed_dictionaries({"directions_deg": biased(st.lists(angles_ok, min_size=1, max_size=3),
+                                                    st.one_of(st.lists(numbers, max_size=3), values)),
+                           "impulses_kgms": biased(st.lists(impulses_ok, min_size=1, max_size=3),
+                                                   st.one_of(st.lists(numbers, max_size=3), values))}),
     st.fixed_dictionaries({"force_grid": st.fixed_dictionaries({"fx_n": _axis(), "fy_n": _axis()})}),
     st.fixed_dictionaries({"maxpush": st.fixed_dictionaries(
         {"directions_deg": st.lists(numbers, max_size=2)},
@@ -160,14 +170,19 @@ pushes = st.one_of(
                   "max_kgms": numbers})}),
     values)
 campaigns = st.fixed_dictionaries(
-    {"name": st.one_of(st.just("fuzz"), values),
-     "strategies": st.one_of(st.lists(st.sampled_from(["stance", "ankle", "nope"]), max_size=2), values),
-     "pushes": st.one_of(st.lists(pushes, max_size=2), values)},
-    optional={"variants": st.one_of(st.lists(st.sampled_from(["nominal", "shank-106", "x"]), max_size=2),
-                                    values),
-              "duration_s": numbers, "settle_s": numbers, "push_kind": st.sampled_from(["force", "kick", 1]),
-              "seeds": st.one_of(st.lists(st.one_of(st.integers(-2, 3), numbers), max_size=2), values),
-              "init_noise_rad": numbers, "logging": st.sampled_from(["none", "all", "loud"]),
+    {"name": biased(st.just("fuzz"), values),
+     "strategies": biased(st.just(["stance"]), st.one_of(
+         st.lists(st.sampled_from(["stance", "ankle", "nope"]), max_size=2), values)),
+     "pushes": biased(st.lists(pushes, min_size=1, max_size=2), values)},
+    optional={"variants": biased(st.just(["nominal", "shank-106"]), st.one_of(
+                  st.lists(st.sampled_from(["nominal", "shank-106", "x"]), max_size=2), values)),
+              "duration_s": biased(st.floats(0.001, 1), numbers),
+              "settle_s": biased(st.floats(1, 60), numbers),
+              "push_kind": st.sampled_from(["force", "kick", 1]),
+              "seeds": biased(st.just([0, 1]), st.one_of(
+                  st.lists(st.one_of(st.integers(-2, 3), numbers), max_size=2), values)),
+              "init_noise_rad": biased(st.floats(0, 3), numbers),
+              "logging": st.sampled_from(["none", "all", "loud"]),
               "colour": values})
 
 
@@ -184,7 +199,9 @@ def test_campaign_configs_parse_or_name_the_value(config) -> None:
             cfg = load_config(_yaml(Path(tmp), "c.yaml", config))
         except CampaignError as e:
             assert "\n" not in str(e) and str(e)
+            event("refused")
             return
+    event("parsed")
     assert DT_S <= cfg.duration_s <= cfg.settle_s <= bounds.MAX_SETTLE_S
     for entry in cfg.pushes:
         directions = getattr(entry, "directions_deg", [])
@@ -214,8 +231,10 @@ def test_campaigns_run_whole_or_leave_nothing(config) -> None:
         if run.code == 2:
             assert_one_line_exit_2(run)
             assert not out.exists()
+            event("refused")
             return
         assert run.code == 0, run.stderr
+        event("ran")
         assert {p.name for p in out.iterdir()} == {"campaign.yaml", "journal.sqlite", "plots",
                                                   "report.md", "trials.parquet"}
 
@@ -223,17 +242,24 @@ def test_campaigns_run_whole_or_leave_nothing(config) -> None:
 # -- search, refinement, Table I and training configs ---------------------------------------------
 
 
-grid = st.one_of(st.tuples(numbers, numbers, st.one_of(st.integers(-2, 200), numbers)).map(list), values)
+grid = biased(st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.integers(2, 101)).map(list),
+              st.one_of(st.tuples(numbers, numbers, st.one_of(st.integers(-2, 200), numbers)).map(list),
+                        values))
 step_searches = st.fixed_dictionaries(
-    {"samples": st.one_of(st.lists(st.fixed_dictionaries(
-        {"direction_deg": numbers, "impulses_kgms": st.one_of(st.lists(numbers, max_size=2), values),
-         "theta_s_rad": grid, "theta_l_rad": grid}), max_size=2), values)},
+    {"samples": biased(st.lists(st.fixed_dictionaries(
+        {"direction_deg": biased(angles_ok, numbers),
+         "impulses_kgms": biased(st.lists(st.floats(1, 400), min_size=1, max_size=2),
+                                 st.one_of(st.lists(numbers, max_size=2), values)),
+         "theta_s_rad": grid, "theta_l_rad": grid}), min_size=1, max_size=2), values)},
     optional={"strategy": st.sampled_from(["single-step", "double-step", 3]),
               "variant": st.sampled_from(["nominal", "x"]), "refine_rounds": numbers, "depth": values})
+force_axis = biased(st.fixed_dictionaries({"start": st.just(-100), "stop": st.just(100),
+                                           "step": st.sampled_from([50, 100, 200])}), _axis())
 refinements = st.fixed_dictionaries(
-    {"strategy": st.sampled_from(["single-step", "double-step", "ankle", None]),
-     "table": st.sampled_from(["policies/single-step.json", 5]),
-     "domains": st.sampled_from(["policies/domains.json", None]), "fx_n": _axis(), "fy_n": _axis()},
+    {"strategy": st.sampled_from(["single-step", "single-step", "double-step", "ankle", None]),
+     "table": st.sampled_from(["policies/single-step.json", "policies/single-step.json", 5]),
+     "domains": st.sampled_from(["policies/domains.json", "policies/domains.json", None]),
+     "fx_n": force_axis, "fy_n": force_axis},
     optional={"variant": st.sampled_from(["nominal", "x"]), "duration_s": numbers,
               "window_rad": st.one_of(st.lists(numbers, max_size=3), values),
               "window_cells": st.one_of(st.lists(st.integers(-1, 500), max_size=3), values),
@@ -241,9 +267,11 @@ refinements = st.fixed_dictionaries(
               "maxpush_directions_deg": st.one_of(st.lists(numbers, max_size=2), values)})
 tables = st.fixed_dictionaries(
     {}, optional={"strategy": st.sampled_from(["mixed", 1]), "variant": st.sampled_from(["nominal", "x"]),
-                  "directions_deg": st.one_of(st.dictionaries(st.sampled_from(["forward", "side"]), numbers,
-                                                              max_size=2), values),
-                  "tol_kgms": numbers, "grid_kgms": numbers})
+                  "directions_deg": biased(st.dictionaries(st.sampled_from(["forward", "side"]),
+                                                           biased(angles_ok, numbers), min_size=1,
+                                                           max_size=2), values),
+                  "tol_kgms": biased(st.floats(0.1, 10), numbers),
+                  "grid_kgms": biased(st.floats(0.1, 10), numbers)})
 trainings = st.fixed_dictionaries(
     {}, optional={"seed": numbers, "total_timesteps": numbers,
                   "n_envs": st.one_of(st.integers(-1, 999), numbers),
@@ -283,6 +311,9 @@ def test_search_and_training_configs_load_or_exit_2_leaving_nothing(data, kind) 
             assert "\n" not in str(e) and str(e)
             assert_one_line_exit_2(run_cli(*_command(kind, config, out)))
             assert not out.exists()
+            event(f"{kind} refused")
+            return
+        event(f"{kind} loaded")
 
 
 @given(content=st.one_of(st.binary(max_size=64), st.text(max_size=64).map(str.encode)),
