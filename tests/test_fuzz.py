@@ -1,5 +1,6 @@
 """Property-based fuzzing of what a user types and writes (issue 35): every CLI number and
-every config key of campaigns, step searches, refinements, Table I and PPO training. Any
+every config key of campaigns, step searches, refinements, Table I, PPO training and
+dataset recipes. Any
 input either runs or exits 2 with one ``error:`` line naming the value, never a traceback,
 never a partial output folder.
 
@@ -24,6 +25,7 @@ from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from pushlab.campaign.config import CampaignError, load_config
+from pushlab.dataset.recipe import load_recipe
 from pushlab.model.params import variant_params
 from pushlab.rl.config import load_config as load_train_config
 from pushlab.search import bounds
@@ -287,15 +289,31 @@ trainings = st.fixed_dictionaries(
                       "impulses_kgms": st.lists(numbers, max_size=2), "settle_s": numbers}),
                   "ppo": st.fixed_dictionaries({}, optional={"gamma": numbers, "batch_size": numbers})})
 
+random_pushes = st.fixed_dictionaries(
+    {"count": biased(st.integers(1, 5), numbers),
+     "directions_deg": biased(st.just([-180, 180]), st.lists(numbers, max_size=3)),
+     "impulses_kgms": biased(st.just([10, 40]), st.lists(numbers, max_size=3))},
+    optional={"seed": numbers, "spread": values})
+recipes = st.fixed_dictionaries(
+    {"name": st.sampled_from(["tiny-fuzz", "tiny-fuzz", "Bad Name", 3]),
+     "strategies": biased(st.just(["ankle"]), st.lists(st.sampled_from(["ankle", "nope", 1]), max_size=2)),
+     "pushes": biased(st.lists(st.fixed_dictionaries({"random": random_pushes}), min_size=1, max_size=2),
+                      values)},
+    optional={"fps": biased(st.sampled_from([50, 100, 1000]), numbers), "settle_s": numbers,
+              "fields": biased(st.just(["state", "reward"]), st.lists(st.text(max_size=5), max_size=2)),
+              "duration_s": numbers, "fsp": values})
+
 LOADERS = {"search-steps": (step_searches, load_steps_config), "refine": (refinements, load_refine_config),
-           "table1": (tables, load_table1_config), "rl-train": (trainings, load_train_config)}
+           "table1": (tables, load_table1_config), "rl-train": (trainings, load_train_config),
+           "dataset": (recipes, load_recipe)}
 
 
 def _command(kind: str, config: Path, out: Path) -> list[str]:
     return {"search-steps": ["search-steps", str(config), "--out", str(out / "t.json")],
             "refine": ["refine", str(config), "--out", str(out)],
             "table1": ["table1", "--config", str(config)],
-            "rl-train": ["rl", "train", "--config", str(config), "--out", str(out)]}[kind]
+            "rl-train": ["rl", "train", "--config", str(config), "--out", str(out)],
+            "dataset": ["dataset", "build", str(config), "--out", str(out), "--format", "lerobot"]}[kind]
 
 
 @given(data=st.data(), kind=st.sampled_from(sorted(LOADERS)))
