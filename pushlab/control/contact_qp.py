@@ -105,108 +105,141 @@ class ContactSolution:
 
 def foot_points_m(state: SimState) -> np.ndarray:
     """(2, 3) the floor points under the ankles, about which the foot wrenches are taken."""
-    points = np.array([state.foot_position(side) for side in (0, 1)])
+    points = state.data.xpos[list(state.ix.foot_body)]
     points[:, 2] = 0.0
     return points
 
 
-def _foot_jacobians(state: SimState) -> tuple[np.ndarray, np.ndarray]:
+class _Workspace:
+    """Arrays of one model's QP, allocated once and refilled in place every solve (the
+    structure of the problem is fixed: only the numbers change)."""
+
+    def __init__(self, nv: int, n_root: int) -> None:
+        nl = 2 * NU_WRENCH
+        n_var = nv + nl
+        self.joints = np.arange(n_root, nv)
+        self.joint_diagonal = self.joints * (n_var + 1)
+        """Flat indices of the joints' diagonal entries of the Hessian."""
+        n_eq = n_root + nl
+        self.mass = np.zeros((nv, nv))
+        self.jac_dot = np.zeros((NU_WRENCH, nv))
+        self.feet = np.zeros((nl, nv))
+        self.feet_acc = np.zeros(nl)
+        self.com_jac = np.zeros((3, nv))
+        self.pelvis_jac = np.zeros((3, nv))
+        self.hessian_base = REGULARISATION * np.eye(n_var)
+        self.hessian_base[nv:, nv:] += WRENCH_WEIGHT * np.eye(nl)
+        self.a = np.zeros((n_eq + 2 * CONE_ROWS, n_var))
+        self.upper = np.full(n_eq + 2 * CONE_ROWS, np.inf)
+        self.lower = np.zeros(n_eq + 2 * CONE_ROWS)
+        self.lower[n_eq::CONE_ROWS] = MIN_NORMAL_FORCE_N
+        self.sense = np.concatenate([np.full(n_eq, DAQP_EQUALITY),
+                                     np.zeros(2 * CONE_ROWS)]).astype(np.int32)
+        self.n_eq = n_eq
+
+
+_WORKSPACES: dict[tuple[int, int], _Workspace] = {}
+
+
+def _workspace(nv: int, n_root: int) -> _Workspace:
+    key = (nv, n_root)
+    if key not in _WORKSPACES:
+        _WORKSPACES[key] = _Workspace(nv, n_root)
+    return _WORKSPACES[key]
+
+
+def _foot_jacobians(state: SimState, ws: _Workspace) -> tuple[np.ndarray, np.ndarray]:
     """(12, nv) Jacobian of both feet (linear at the floor point, angular) and the (12,)
-    accelerations that keep them still."""
+    accelerations that keep them still (in ``ws``'s arrays)."""
     m, d = state.model, state.data
-    jac = np.zeros((2 * NU_WRENCH, m.nv))
-    acc = np.zeros(2 * NU_WRENCH)
+    jdot, qvel = ws.jac_dot, d.qvel
     for k, (body, point) in enumerate(zip(state.ix.foot_body, foot_points_m(state), strict=True)):
-        rows = slice(NU_WRENCH * k, NU_WRENCH * (k + 1))
-        j, jdot = np.zeros((NU_WRENCH, m.nv)), np.zeros((NU_WRENCH, m.nv))
-        mujoco.mj_jac(m, d, j[:3], j[3:], point, body)
+        r = NU_WRENCH * k
+        j = ws.feet[r:r + NU_WRENCH]
+        mujoco.mj_jac(m, d, ws.feet[r:r + 3], ws.feet[r + 3:r + NU_WRENCH], point, body)
         mujoco.mj_jacDot(m, d, jdot[:3], jdot[3:], point, body)
-        jac[rows] = j
-        acc[rows] = -jdot @ d.qvel - FOOT_DAMPING_PER_S * (j @ d.qvel)
-    return jac, acc
+        ws.feet_acc[r:r + NU_WRENCH] = -jdot @ qvel - FOOT_DAMPING_PER_S * (j @ qvel)
+    return ws.feet, ws.feet_acc
 
 
-def _wrench_cone(state: SimState, n_var: int, offset: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows A and lower bounds b (A x >= b) that keep each foot's wrench, read in its
-    sole frame, unilateral (f_z >= MIN_NORMAL_FORCE_N), inside the friction pyramid, with
-    its CoP inside the rear sole and its yaw torque within TORSION_M f_z."""
+def _wrench_cone(state: SimState, out: np.ndarray, offset: int) -> None:
+    """Fill ``out`` (2 CONE_ROWS rows, zero outside the wrench columns from ``offset``) with
+    the rows A of A x >= b (b: MIN_NORMAL_FORCE_N on each foot's first row, else 0) that
+    keep each foot's wrench, read in its sole frame, unilateral (f_z >= MIN_NORMAL_FORCE_N),
+    inside the friction pyramid, with its CoP inside the rear sole and its yaw torque within
+    TORSION_M f_z.
+
+    Written per entry in floats (22 short rows cost more as array operations); each entry
+    is the row's expression evaluated at that column, the zeros of the other half of the
+    wrench included, so the matrix is the one the rows' vector form gives, bit for bit."""
     ix = state.ix
     heel, toe = ix.sole_heel_x_m + SOLE_MARGIN_M, ix.sole_mtp_x_m - SOLE_MARGIN_M
     half = ix.sole_half_width_m - SOLE_MARGIN_M
-    rows = []
-    for k, body in enumerate(ix.foot_body):
-        frame = state.data.xmat[body].reshape(3, 3)
+    mu = FRICTION_COEFF
+    frames = state.data.xmat[list(ix.foot_body)].tolist()
+    for k, frame in enumerate(frames):
         base = offset + NU_WRENCH * k
-
-        def axis(i: int, torque: bool, base: int = base, frame: np.ndarray = frame) -> np.ndarray:
-            row = np.zeros(n_var)
-            start = base + (3 if torque else 0)
-            row[start:start + 3] = frame[:, i]
-            return row
-
-        fx, fy, fz = axis(0, False), axis(1, False), axis(2, False)
-        tx, ty, tz = axis(0, True), axis(1, True), axis(2, True)
-        mu = FRICTION_COEFF
-        rows += [fz, mu * fz - fx, mu * fz + fx, mu * fz - fy, mu * fz + fy,
-                 -ty - heel * fz, toe * fz + ty, half * fz - tx, half * fz + tx,
-                 TORSION_M * fz - tz, TORSION_M * fz + tz]
-    lower = np.zeros(len(rows))
-    lower[::CONE_ROWS] = MIN_NORMAL_FORCE_N
-    return np.array(rows), lower
+        block = out[CONE_ROWS * k:CONE_ROWS * (k + 1), base:base + NU_WRENCH]
+        for i in range(3):  # the world x, y, z components of the sole's axes
+            x, y, z = frame[3 * i], frame[3 * i + 1], frame[3 * i + 2]
+            block[:, i] = (z, mu * z - x, mu * z + x, mu * z - y, mu * z + y,
+                           -0.0 - heel * z, toe * z + 0.0, half * z - 0.0, half * z + 0.0,
+                           TORSION_M * z - 0.0, TORSION_M * z + 0.0)
+            block[:, 3 + i] = (0.0, mu * 0.0 - 0.0, mu * 0.0 + 0.0, mu * 0.0 - 0.0, mu * 0.0 + 0.0,
+                               -y - heel * 0.0, toe * 0.0 + y, half * 0.0 - x, half * 0.0 + x,
+                               TORSION_M * 0.0 - z, TORSION_M * 0.0 + z)
 
 
 def double_support_torques(state: SimState, goal: WholeBodyGoal) -> ContactSolution | None:
     """Joint torques that realise ``goal`` with both feet held as contacts (module
     docstring); None if the QP has no solution (e.g. a goal no wrench cone allows)."""
     m, d, ix = state.model, state.data, state.ix
-    nv, nl = m.nv, 2 * NU_WRENCH
-    n_var = nv + nl
-    mass = np.zeros((nv, nv))
+    nv, n_root = m.nv, ix.dof_slice.start
+    ws = _workspace(nv, n_root)
+    mass = ws.mass
     mujoco.mj_fullM(m, d, mass)
     bias = d.qfrc_bias - d.qfrc_passive
-    feet, feet_acc = _foot_jacobians(state)
+    feet, feet_acc = _foot_jacobians(state, ws)
+    qvel = d.qvel
 
-    hessian = REGULARISATION * np.eye(n_var)
-    linear = np.zeros(n_var)
+    hessian = ws.hessian_base.copy()
+    linear = np.zeros(nv + 2 * NU_WRENCH)
+    top, head = hessian[:nv, :nv], linear[:nv]
 
-    def task(jac: np.ndarray, target: np.ndarray, weight: float) -> None:
-        hessian[:nv, :nv] += weight * jac.T @ jac
-        linear[:nv] -= weight * jac.T @ target
-
-    com_jac = np.zeros((3, nv))
+    com_jac = ws.com_jac
     mujoco.mj_jacSubtreeCom(m, d, com_jac, ix.pelvis_body)
-    task(com_jac, goal.com_acc_mps2, COM_WEIGHT)
-    pelvis_jac = np.zeros((3, nv))
+    weighted = COM_WEIGHT * com_jac.T
+    top += weighted @ com_jac
+    head -= weighted @ goal.com_acc_mps2
+    pelvis_jac = ws.pelvis_jac
     mujoco.mj_jacBody(m, d, None, pelvis_jac, ix.pelvis_body)
     err = rotation_error(d.xquat[ix.pelvis_body], goal.pelvis_yaw_rad, goal.pelvis_pitch_rad)
     w = PELVIS_OMEGA_RADPS
-    task(pelvis_jac, w * w * err - 2.0 * w * (pelvis_jac @ d.qvel), PELVIS_WEIGHT)
+    weighted = PELVIS_WEIGHT * pelvis_jac.T
+    top += weighted @ pelvis_jac
+    head -= weighted @ (w * w * err - 2.0 * w * (pelvis_jac @ qvel))
     w = POSTURE_OMEGA_RADPS
     posture_acc = goal.posture_gain * (w * w * (goal.q_target_rad - state.q) - 2.0 * w * state.qdot)
-    joints = np.arange(ix.dof_slice.start, ix.dof_slice.stop)
-    hessian[joints, joints] += POSTURE_WEIGHT
-    linear[joints] -= POSTURE_WEIGHT * posture_acc
-    hessian[nv:, nv:] += WRENCH_WEIGHT * np.eye(nl)
+    hessian.flat[ws.joint_diagonal] += POSTURE_WEIGHT
+    linear[n_root:nv] -= POSTURE_WEIGHT * posture_acc
     if goal.unload_foot is not None:
         normal = nv + NU_WRENCH * goal.unload_foot + 2
         hessian[normal, normal] += UNLOAD_WEIGHT
 
-    root = slice(0, ix.dof_slice.start)
-    eq = np.zeros((ix.dof_slice.start + nl, n_var))
-    eq[root, :nv] = mass[root]
-    eq[root, nv:] = -feet[:, root].T
-    eq[ix.dof_slice.start:, :nv] = feet
-    eq_rhs = np.concatenate([-bias[root], feet_acc])
-    cone, cone_lo = _wrench_cone(state, n_var, nv)
-    a = np.vstack([eq, cone])
-    upper = np.concatenate([eq_rhs, np.full(len(cone_lo), np.inf)])
-    lower = np.concatenate([eq_rhs, cone_lo])
-    sense = np.concatenate([np.full(len(eq_rhs), DAQP_EQUALITY),
-                            np.zeros(len(cone_lo))]).astype(np.int32)
-    x, _, flag, _ = daqp.solve(hessian, linear, a, upper, lower, sense)
+    a, n_eq = ws.a, ws.n_eq
+    a[:n_root, :nv] = mass[:n_root]
+    a[:n_root, nv:] = -feet[:, :n_root].T
+    a[n_root:n_eq, :nv] = feet
+    _wrench_cone(state, a[n_eq:], nv)
+    upper, lower = ws.upper, ws.lower
+    upper[:n_root] = -bias[:n_root]
+    upper[n_root:n_eq] = feet_acc
+    lower[:n_eq] = upper[:n_eq]
+    x, _, flag, _ = daqp.solve(hessian, linear, a, upper, lower, ws.sense)
     if flag != 1:
         return None
     qacc, wrench = x[:nv], x[nv:]
-    torque = mass[joints] @ qacc + bias[joints] - feet[:, joints].T @ wrench
-    return ContactSolution(np.clip(torque, -ix.torque_limit, ix.torque_limit), qacc,
+    torque = mass[n_root:] @ qacc + bias[n_root:] - feet[:, ws.joints].T @ wrench
+    limit = ix.torque_limit
+    return ContactSolution(np.minimum(np.maximum(torque, -limit), limit), qacc,
                            wrench.reshape(2, NU_WRENCH))
