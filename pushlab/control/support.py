@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pushlab.sim.index import ModelIndex
 from pushlab.sim.state import SimState
 
 SOLE_MARGIN_M = 0.01
@@ -74,12 +75,12 @@ def clip_to_sole(state: SimState, side: int, point_xy: np.ndarray,
     tip as the front edge, e.g. the toe joint to keep a loaded foot off its toes."""
     ix = state.ix
     body = ix.foot_body[side]
-    ox, oy = state.data.xpos[body, 0], state.data.xpos[body, 1]
-    frame = state.data.xmat[body]
-    fx, fy = frame[0], frame[3]
+    ox, oy = state.data.xpos[body, :2].tolist()
+    fx, fy = state.data.xmat[body, 0:4:3].tolist()
     norm = max((fx * fx + fy * fy) ** 0.5, 1e-9)
     fx, fy = fx / norm, fy / norm
-    rx, ry = point_xy[0] - ox, point_xy[1] - oy
+    px, py = float(point_xy[0]), float(point_xy[1])
+    rx, ry = px - ox, py - oy
     front = ix.sole_toe_x_m if toe_x_m is None else toe_x_m
     x = min(max(rx * fx + ry * fy, ix.sole_heel_x_m + margin_m), front - margin_m)
     half = ix.sole_half_width_m - margin_m
@@ -111,8 +112,8 @@ def split_for_cop(state: SimState, cop_xy: np.ndarray,
         return SupportSplit(share, np.tile(point, (2, 1)))
     left, right = state.foot_position(0)[:2], state.foot_position(1)[:2]
     line = left - right
-    t = float(np.clip((cop_xy - right) @ line / max(line @ line, 1e-12), min_share,
-                      1.0 - min_share))
+    t = min(max(float((cop_xy - right) @ line / max(line @ line, 1e-12)), min_share),
+            1.0 - min_share)
     offset = cop_xy - (right + t * line)
     points = np.array([clip_to_sole(state, 0, left + offset, toe_x_m=toe_x_m),
                        clip_to_sole(state, 1, right + offset, toe_x_m=toe_x_m)])
@@ -151,18 +152,33 @@ def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray
     anchor = d.xanchor[ix.joint_slice]
     g = -state.model.opt.gravity[2]
     tau = (g * ix.subtree_mass_kg) * _cross_z(axis, d.subtree_com[ix.joint_body_ids] - anchor)
-    chain = ix.leg_side.copy()
-    for side, toe in enumerate(ix.toe_joint):
-        if _on_toes(state, side, split.point_xy[side]):
-            chain[toe] = side
-    leg = np.maximum(chain, 0)
-    on_leg = (chain >= 0) * split.share[leg]
+    leg, on_chain = _chains(ix, _on_toes(state, 0, split.point_xy[0]),
+                            _on_toes(state, 1, split.point_xy[1]))
+    on_leg = on_chain * split.share[leg]
     point = split.point_xy[leg]
     rx, ry, rz = point[:, 0] - anchor[:, 0], point[:, 1] - anchor[:, 1], -anchor[:, 2]
-    ax, ay, az = axis[:, 0], axis[:, 1], axis[:, 2]
+    ax, ay, az = axis.T
     fx, fy, fz = force_xy_n[0], force_xy_n[1], g * ix.total_mass_kg
     moment = fx * (ay * rz - az * ry) + fy * (az * rx - ax * rz) + fz * (ax * ry - ay * rx)
     return tau - on_leg * moment
+
+
+_CHAINS: dict[tuple[bool, bool], tuple[ModelIndex, np.ndarray, np.ndarray]] = {}
+
+
+def _chains(ix: ModelIndex, left_on_toes: bool, right_on_toes: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint: the foot whose reaction passes through it (0 for a joint on no chain) and
+    whether it is on a chain, the toe joint of a foot pushing on its toes joining it
+    (remembered for the last index asked)."""
+    key = (left_on_toes, right_on_toes)
+    cached = _CHAINS.get(key)
+    if cached is None or cached[0] is not ix:
+        chain = ix.leg_side.copy()
+        for side, on_toes in enumerate(key):
+            if on_toes:
+                chain[ix.toe_joint[side]] = side
+        cached = _CHAINS[key] = (ix, np.maximum(chain, 0), chain >= 0)
+    return cached[1], cached[2]
 
 
 def _on_toes(state: SimState, side: int, point_xy: np.ndarray) -> bool:

@@ -40,23 +40,29 @@ def contact_normal_forces(data: mujoco.MjData, ncon: int, elliptic: bool = False
     ``elliptic`` cones: the first row of the contact's block); 0 for a contact that is not
     in the constraint solve (``efc_address`` -1)."""
     con = data.contact
-    adr = con.efc_address[:ncon]
-    dims = con.dim[:ncon]
+    return _normal_forces(data.efc_force, con.efc_address[:ncon], con.dim[:ncon], elliptic)
+
+
+def _normal_forces(efc_force: np.ndarray, adr: np.ndarray, dims: np.ndarray,
+                   elliptic: bool) -> np.ndarray:
+    """:func:`contact_normal_forces` of the contacts with constraint addresses ``adr`` and
+    dimensions ``dims``."""
+    ncon = len(adr)
     if elliptic:
         out = np.zeros(ncon)
-        out[adr >= 0] = data.efc_force[adr[adr >= 0]]
+        out[adr >= 0] = efc_force[adr[adr >= 0]]
         return out
     if ncon == 0 or (adr < 0).any():
         out = np.zeros(ncon)
         solved = np.flatnonzero(adr >= 0)
         if len(solved):
-            out[solved] = [data.efc_force[adr[k]:adr[k] + max(1, 2 * (dims[k] - 1))].sum() for k in solved]
+            out[solved] = [efc_force[adr[k]:adr[k] + max(1, 2 * (dims[k] - 1))].sum() for k in solved]
         return out
     if np.all(dims == dims[0]):
         if dims[0] == 1:
-            return data.efc_force[adr]
-        return data.efc_force[adr[:, None] + np.arange(2 * (dims[0] - 1))].sum(axis=1)
-    return np.array([data.efc_force[a:a + max(1, 2 * (n - 1))].sum() for a, n in zip(adr, dims, strict=True)])
+            return efc_force[adr]
+        return efc_force[adr[:, None] + np.arange(2 * (dims[0] - 1))].sum(axis=1)
+    return np.array([efc_force[a:a + max(1, 2 * (n - 1))].sum() for a, n in zip(adr, dims, strict=True)])
 
 
 def _floor_mask(geoms: np.ndarray, ix: ModelIndex) -> np.ndarray:
@@ -69,16 +75,26 @@ def ground_contacts(data: mujoco.MjData, ix: ModelIndex) -> tuple[np.ndarray, np
                                                                    np.ndarray]:
     """Solved floor contacts: (other geom id (K,), position (K,3), normal force (K,)).
 
-    Call after the constraint solve (``mj_step2``/``mj_forward``).
+    Call after the constraint solve (``mj_step2``/``mj_forward``). The normal forces are
+    :func:`contact_normal_forces`' of the floor contacts alone (each contact's sum is its
+    own, so it is the same number).
     """
-    ncon = data.ncon
-    if ncon == 0:
+    if data.ncon == 0:
         return np.zeros(0, int), np.zeros((0, 3)), np.zeros(0)
     con = data.contact
-    geoms = con.geom[:ncon]
+    geoms = con.geom
     on_floor = _floor_mask(geoms, ix)
-    return (geoms[on_floor, 1], con.pos[:ncon][on_floor],
-            contact_normal_forces(data, ncon, ix.elliptic_cones)[on_floor])
+    adr, dims = con.efc_address[on_floor], con.dim[on_floor]
+    if not ix.elliptic_cones and len(adr) and adr.min() >= 0 and (dims == 3).all():
+        rows = adr[:, None] + _PYRAMID_FACETS_3
+        force = data.efc_force[rows].sum(axis=1)
+    else:
+        force = _normal_forces(data.efc_force, adr, dims, ix.elliptic_cones)
+    return geoms[on_floor, 1], con.pos[on_floor], force
+
+
+_PYRAMID_FACETS_3 = np.arange(4)
+"""A condim-3 contact's pyramidal facets, offsets from its first constraint row."""
 
 
 def floor_contact_geoms(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
