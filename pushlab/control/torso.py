@@ -46,17 +46,30 @@ WAIST_YAW_SHARE = 1.0
 def rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0) -> np.ndarray:
     """Rotation vector taking the current orientation to heading ``yaw_rad``, no roll and
     a forward pitch of ``pitch_rad``."""
-    yaw_q = np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
-    pitch_q = np.array([np.cos(pitch_rad / 2), 0.0, np.sin(pitch_rad / 2), 0.0])
-    target = np.zeros(4)
-    mujoco.mju_mulQuat(target, yaw_q, pitch_q)
     inv = np.zeros(4)
     mujoco.mju_negQuat(inv, current_wxyz)
     diff = np.zeros(4)
-    mujoco.mju_mulQuat(diff, target, inv)
+    mujoco.mju_mulQuat(diff, _target_quat(yaw_rad, pitch_rad), inv)
     err = np.zeros(3)
     mujoco.mju_quat2Vel(err, diff, 1.0)
     return err
+
+
+_LAST_TARGET: list = [None, None]
+"""The last (yaw, pitch) asked of :func:`_target_quat` and its quaternion: a controller
+holds one heading and pitch over many steps."""
+
+
+def _target_quat(yaw_rad: float, pitch_rad: float) -> np.ndarray:
+    """The orientation at heading ``yaw_rad`` with forward pitch ``pitch_rad``, no roll."""
+    key = (yaw_rad, pitch_rad)
+    if _LAST_TARGET[0] != key:
+        yaw_q = np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
+        pitch_q = np.array([np.cos(pitch_rad / 2), 0.0, np.sin(pitch_rad / 2), 0.0])
+        target = np.zeros(4)
+        mujoco.mju_mulQuat(target, yaw_q, pitch_q)
+        _LAST_TARGET[:] = [key, target]
+    return _LAST_TARGET[1]
 
 
 def body_yaw(state: SimState, body: int) -> float:

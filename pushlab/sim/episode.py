@@ -158,6 +158,7 @@ class Recorder:
         self.push_wrench = np.zeros((n_steps, 6))
         self.phase_id = np.zeros(n_steps, dtype=np.int16)
         self.phases: list[str] = []
+        self._phase_ids: dict[str, int] = {}
         self._contacts: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
         self.events: list[tuple[float, str, dict]] = []
 
@@ -175,9 +176,11 @@ class Recorder:
         self.com_vel[k] = com_vel
         self.push_force[k] = push_force
         self.push_wrench[k] = wrench
-        if phase not in self.phases:
+        phase_id = self._phase_ids.get(phase)
+        if phase_id is None:
+            phase_id = self._phase_ids[phase] = len(self.phases)
             self.phases.append(phase)
-        self.phase_id[k] = self.phases.index(phase)
+        self.phase_id[k] = phase_id
 
     def contacts(self, geoms: np.ndarray, pos: np.ndarray, force: np.ndarray) -> None:
         """Record this step's solved floor contacts, then advance to the next step."""

@@ -34,6 +34,12 @@ class SimState:
     None until ``sense_contacts`` is called."""
     _cache: dict = field(default_factory=dict, repr=False)
 
+    def __post_init__(self) -> None:
+        # views into MjData's buffers, which live as long as ``data``: made once, not per read
+        self._q = self.data.qpos[self.ix.qpos_slice]
+        self._qdot = self.data.qvel[self.ix.dof_slice]
+        self._com = self.data.subtree_com[self.ix.pelvis_body]
+
     def refresh(self) -> None:
         """Forget the cached queries (the state has changed)."""
         self._cache.clear()
@@ -42,7 +48,7 @@ class SimState:
         """Record the foot loads of solved floor contacts (:func:`Q.ground_contacts`),
         filtered by a first-order low pass (the first reading is taken as it is)."""
         side = self.ix.geom_foot_side[geoms]
-        load = np.array([force_n[side == s].sum() for s in (0, 1)])
+        load = np.array([force_n[side == 0].sum(), force_n[side == 1].sum()])
         if self.foot_load_n is not None:
             step_s = self.model.opt.timestep
             load = self.foot_load_n + step_s / (LOAD_SENSOR_TAU_S + step_s) * (load - self.foot_load_n)
@@ -55,17 +61,17 @@ class SimState:
     @property
     def q(self) -> np.ndarray:
         """Joint angles [rad], JOINT_NAMES order."""
-        return self.data.qpos[self.ix.qpos_slice]
+        return self._q
 
     @property
     def qdot(self) -> np.ndarray:
         """Joint velocities [rad/s], JOINT_NAMES order."""
-        return self.data.qvel[self.ix.dof_slice]
+        return self._qdot
 
     @property
     def com(self) -> np.ndarray:
         """Whole-body CoM [m]."""
-        return self.data.subtree_com[self.ix.pelvis_body]
+        return self._com
 
     @property
     def com_vel(self) -> np.ndarray:
