@@ -376,23 +376,58 @@ def recover_mcap(
 
 @app.command()
 def bench(
-    repeats: Annotated[int, typer.Option(min=1, help="Runs of each; the best counts.")] = 3,
+    repeats: Annotated[int, typer.Option(help="Runs of each; the best counts (>= 1).")] = 3,
     strategy: Annotated[str, typer.Option(help="Balance strategy of the controlled trial.")] = "stance",
-    impulse: Annotated[float, typer.Option(help="Forward push impulse ΔP [kg m/s].")] = 5.0,
+    impulse: Annotated[float | None, typer.Option(
+        help="Push impulse ΔP [kg m/s] (default: the strategy's bench push).")] = None,
+    direction: Annotated[float | None, typer.Option(
+        help="Push direction [deg], CCW from +x (default: the strategy's bench push).")] = None,
+    all_strategies: Annotated[bool, typer.Option(
+        "--all", help="Every registered strategy on a push it recovers.")] = False,
+    env: Annotated[bool, typer.Option("--env", help="The gymnasium environment instead of a trial.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the result as JSON.")] = False,
 ) -> None:
-    """Controlled vs raw stepping of the same pushed trial, as a ratio in one run."""
-    from pushlab.trials.bench import bench as run_bench
+    """Controlled vs raw stepping of the same pushed trial, as a ratio in one run, and where
+    the controlled trial's time goes."""
+    from rich.progress import Progress
 
+    from pushlab.trials import bench as B
+
+    if repeats < 1:
+        raise BadInput(f"--repeats must be >= 1, got {repeats}")
     check_names(strategy)
     check_finite("--impulse", impulse, 0.0)
-    with err.status("benchmarking"):
-        result = run_bench(repeats, impulse, strategy)
+    check_finite("--direction", direction)
+    if env:
+        with err.status("benchmarking the environment"):
+            result: dict | list[dict] = B.bench_env(repeats)
+    elif all_strategies:
+        with Progress(console=err, transient=True) as bar:
+            task = bar.add_task("strategies", total=len(B.STRATEGIES))
+            result = B.bench_all(repeats, progress=lambda _: bar.advance(task))
+    else:
+        with err.status("benchmarking"):
+            result = B.bench(repeats, impulse, strategy, direction)
     if as_json:
         emit_json(result)
+    elif env:
+        for key, value in result.items():  # type: ignore[union-attr]
+            err.print(f"{key}: {value}")
     else:
-        for key, value in result.items():
-            typer.echo(f"{key}: {value}")
+        err.print(_bench_table(result if isinstance(result, list) else [result]))
+
+
+def _bench_table(rows: list[dict]) -> Table:
+    """``pushlab bench``'s rows for people: steps/s, ratio, breakdown in percent."""
+    from pushlab.trials.bench import BREAKDOWN
+
+    table = Table("strategy", "push [deg, kg m/s]", "recovered", "raw steps/s", "controlled steps/s",
+                  "ratio", *(f"{name} %" for name in BREAKDOWN))
+    for r in rows:
+        table.add_row(r["strategy"], f"{r['direction_deg']:g}, {r['impulse_kgms']:g}", str(r["recovered"]),
+                      f"{r['raw_steps_per_s']:,.0f}", f"{r['controlled_steps_per_s']:,.0f}",
+                      f"{r['ratio']:.3f}", *(f"{100 * r['breakdown'][name]:.0f}" for name in BREAKDOWN))
+    return table
 
 
 rl_app = typer.Typer(no_args_is_help=True, rich_markup_mode="markdown",

@@ -25,6 +25,7 @@ that would roll or lift.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import daqp
@@ -190,9 +191,29 @@ def _wrench_cone(state: SimState, out: np.ndarray, offset: int) -> None:
                                TORSION_M * 0.0 - z, TORSION_M * 0.0 + z)
 
 
+@dataclass
+class SolveTally:
+    """Calls of :func:`double_support_torques` and the wall-clock seconds they took, summed
+    in this process (read by ``pushlab bench``; no result depends on it)."""
+
+    calls: int = 0
+    seconds: float = 0.0
+
+
+TALLY = SolveTally()
+
+
 def double_support_torques(state: SimState, goal: WholeBodyGoal) -> ContactSolution | None:
     """Joint torques that realise ``goal`` with both feet held as contacts (module
     docstring); None if the QP has no solution (e.g. a goal no wrench cone allows)."""
+    t0 = time.perf_counter()
+    solution = _solve(state, goal)
+    TALLY.calls += 1
+    TALLY.seconds += time.perf_counter() - t0
+    return solution
+
+
+def _solve(state: SimState, goal: WholeBodyGoal) -> ContactSolution | None:
     m, d, ix = state.model, state.data, state.ix
     nv, n_root = m.nv, ix.dof_slice.start
     ws = _workspace(nv, n_root)

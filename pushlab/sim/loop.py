@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from pushlab.sim import queries as Q
+from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode, ModelInfo, Recorder
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec, apply_push
@@ -29,10 +30,15 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, push: PushSpec,
-             reaction_s: float, end_s: float, pelvis_z0_m: float, meta: dict) -> Episode:
+             reaction_s: float, end_s: float, pelvis_z0_m: float, meta: dict,
+             clock: LoopClock | None = None) -> Episode:
     """Run ``strategy`` on ``data`` (a settled, forward-computed state at time 0) under
     ``push`` until ``end_s``; the strategy is activated at ``reaction_s`` (push end plus
-    latency, paper VI). ``meta`` is stored with the Episode."""
+    latency, paper VI). ``meta`` is stored with the Episode; ``clock`` (``pushlab bench``)
+    is given the time of each section of every step.
+
+    The push is applied up to the step after it ends (which clears it); from then on the
+    thorax wrench stays zero and the recorded push force is zero without a call."""
     ix = ModelIndex.of(model)
     init_vec = np.zeros(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, init_vec, STATE_SPEC)
@@ -44,12 +50,22 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
     active, unstable, stop_at = False, False, n_steps
     low_z = 0.70 * pelvis_z0_m
     bad_qacc = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+    wrench = data.xfrc_applied[ix.thorax_body]
+    no_force = np.zeros(3)
+    push_until_s = push.end_s + dt
+    lap = None if clock is None else clock.lap
+    if clock is not None:
+        clock.start()
     for k in range(n_steps):
         if k >= stop_at:
             break
         t = k * dt
-        force = apply_push(push, model, data, ix, t, dt)
+        force = apply_push(push, model, data, ix, t, dt) if t <= push_until_s else no_force
+        if lap:
+            lap("loop")
         mujoco.mj_step1(model, data)
+        if lap:
+            lap("physics")
         state.refresh()
         if not active and t + 0.5 * dt >= reaction_s:
             active = True
@@ -58,12 +74,20 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
         data.ctrl[:] = strategy.torques(state)
         for name, payload in strategy.events():
             rec.event(t, name, payload)
-        rec.state(data, state.com, state.com_vel, force, data.xfrc_applied[ix.thorax_body],
-                  strategy.phase)
+        phase = strategy.phase
+        if lap:
+            lap("strategy")
+        rec.state(data, state.com, state.com_vel, force, wrench, phase)
+        if lap:
+            lap("recording")
         mujoco.mj_step2(model, data)
+        if lap:
+            lap("physics")
         contacts = Q.ground_contacts(data, ix)
         rec.contacts(*contacts)
         state.sense_contacts(contacts[0], contacts[2])
+        if lap:
+            lap("recording")
         if bad_qacc.number > 0:
             unstable = True
             break

@@ -1,9 +1,14 @@
-"""Controller overhead, measured as a ratio in one run (docs/design.md "How we test").
+"""Where a trial's time goes, measured as ratios in one run (docs/design.md "How we test").
 
-The same controlled pushed trial (the stance strategy by default) is stepped twice: once
-through the full trial loop (push, controller, recording), and once as raw ``mj_step``
-replaying that trial's recorded torques and push wrench from the same initial state, so
-the trajectory and the contacts are the same and only the controller's cost differs.
+:func:`bench` runs the same pushed trial of a strategy three ways, interleaved, best of
+``repeats`` each: the trial as every campaign runs it (the loop: push, strategy torques,
+recording; then its verdict: classification and trial record); raw ``mj_step`` replaying
+that trial's recorded torques and push wrench from the same initial state (the same
+trajectory and contacts, only the controller's cost gone); and the trial once more with
+the loop's sections clocked (:class:`pushlab.sim.clock.LoopClock`), whose shares of that
+run's time are the breakdown (the clock's own reads fall in ``loop``). The ratio is
+controlled over raw steps per second. :func:`bench_env` does the same for the gymnasium
+environment driven by the shipped PPO policy's actions.
 """
 
 from __future__ import annotations
@@ -13,23 +18,47 @@ import time
 import mujoco
 import numpy as np
 
+from pushlab.control import contact_qp
+from pushlab.control.ppo import DEFAULT_POLICY_DIR, MLPPolicy
 from pushlab.model.builder import load
+from pushlab.rl.env import PushRecoveryEnv
+from pushlab.sim.clock import LoopClock
+from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
+from pushlab.sim.loop import STATE_SPEC
 from pushlab.sim.push import PushSpec
-from pushlab.trials.run import run_episode, settled_state
+from pushlab.trials.registry import STRATEGIES
+from pushlab.trials.run import run_episode, settled_state, verdict
 from pushlab.trials.spec import TrialSpec
 
-_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+BENCH_PUSHES: dict[str, tuple[float, float]] = {
+    "none": (0.0, 5.0),
+    "stance": (0.0, 5.0),
+    "ankle": (0.0, 20.0),
+    "hip": (0.0, 30.0),
+    "single-step": (0.0, 60.0),
+    "double-step": (0.0, 70.0),
+    "crossover": (-90.0, 64.0),
+    "mixed": (0.0, 60.0),
+    "mixed-oracle": (0.0, 60.0),
+    "ppo": (-90.0, 30.0),
+}
+"""(direction [deg], impulse [kg m/s]) of the push ``bench --all`` gives each strategy: one
+it recovers (``none``, which recovers nothing, falls under it and its trial stops early)."""
+BREAKDOWN = ("physics", "strategy", "contact_qp", "recording", "verdict", "loop")
+"""The breakdown's parts: the loop's sections (``strategy`` without its contact QP), the
+contact QP (:func:`pushlab.control.contact_qp.double_support_torques`) and the verdict."""
+ENV_PUSHES: tuple[tuple[float, float], ...] = ((0.0, 20.0), (-90.0, 30.0), (180.0, 10.0), (-45.0, 25.0))
+"""(direction [deg], impulse [kg m/s]) of the environment's episodes in ``bench --env``."""
 
 
-def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[float, np.ndarray]:
-    """Raw ``mj_step`` over recorded controls; returns (seconds, qpos after the last step)."""
-    model, _ = load(spec.variant)
-    ix = ModelIndex.of(model)
+def _replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, wrench: np.ndarray,
+            body: int) -> tuple[float, np.ndarray]:
+    """Raw ``mj_step`` over recorded controls and thorax wrenches from ``initial``;
+    (seconds, qpos after the last step)."""
     data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state(spec.variant)[0], _STATE)
+    mujoco.mj_setState(model, data, initial, STATE_SPEC)
     mujoco.mj_forward(model, data)
-    body = ix.thorax_body
     t0 = time.perf_counter()
     for k in range(len(ctrl)):
         data.ctrl[:] = ctrl[k]
@@ -38,29 +67,145 @@ def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[floa
     return time.perf_counter() - t0, data.qpos.copy()
 
 
-def bench(repeats: int = 3, impulse_kgms: float = 5.0, strategy: str = "stance") -> dict:
-    """Steps per second of controlled vs raw stepping, best of ``repeats`` each, for a
-    forward push of ``impulse_kgms`` under ``strategy``.
+def _timed_trial(spec: TrialSpec, clock: LoopClock | None = None) -> tuple[Episode, bool, float, float]:
+    """A trial as a campaign runs it: (its Episode, recovered, seconds in all, seconds of
+    the verdict)."""
+    t0 = time.perf_counter()
+    episode, strategy = run_episode(spec, clock=clock)
+    t1 = time.perf_counter()
+    outcome, _ = verdict(spec, episode, strategy)
+    t2 = time.perf_counter()
+    return episode, outcome.recovered, t2 - t0, t2 - t1
+
+
+def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "stance",
+          direction_deg: float | None = None) -> dict:
+    """Steps per second of the controlled trial and of its raw replay, best of ``repeats``
+    each, their ratio, and the breakdown of the controlled trial's time (module doc);
+    the push defaults to :data:`BENCH_PUSHES`' for ``strategy`` (forward 5 kg m/s for one
+    not listed).
 
     ``replay_max_qpos_error`` checks that the replay followed the controlled trajectory:
     the raw run over all but the last recorded step must land on the last recorded qpos.
     """
-    spec = TrialSpec(strategy, PushSpec(0.0, impulse_kgms / 0.2))
+    default_dir, default_impulse = BENCH_PUSHES.get(strategy, (0.0, 5.0))
+    direction = default_dir if direction_deg is None else direction_deg
+    impulse = default_impulse if impulse_kgms is None else impulse_kgms
+    spec = TrialSpec(strategy, PushSpec(direction, impulse / 0.2))
     settled_state(spec.variant)
+    model, _ = load(spec.variant)
+    body = ModelIndex.of(model).thorax_body
+    _timed_trial(spec)  # warm: strategy artefacts, caches
     controlled, raw = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        ep, _ = run_episode(spec)
-        controlled.append(time.perf_counter() - t0)
-        dt_raw, qpos_end = _replay(spec, ep.ctrl[:-1], ep.push_wrench[:-1])
-        raw.append(dt_raw * ep.n_steps / (ep.n_steps - 1))
-    ctrl_sps, raw_sps = ep.n_steps / min(controlled), ep.n_steps / min(raw)
+        episode, recovered, seconds, _ = _timed_trial(spec)
+        controlled.append(seconds)
+        dt_raw, qpos_end = _replay(model, episode.initial_state, episode.ctrl[:-1],
+                                   episode.push_wrench[:-1], body)
+        raw.append(dt_raw * episode.n_steps / (episode.n_steps - 1))
+    clock = LoopClock()
+    qp_before = contact_qp.TALLY.seconds
+    _, _, clocked_s, verdict_s = _timed_trial(spec, clock)
+    qp_s = contact_qp.TALLY.seconds - qp_before
+    parts = {**clock.seconds, "verdict": verdict_s, "contact_qp": qp_s}
+    parts["strategy"] -= qp_s
+    parts["loop"] += clocked_s - verdict_s - sum(clock.seconds.values())
+    n = episode.n_steps
+    ctrl_sps, raw_sps = n / min(controlled), n / min(raw)
     return {
         "strategy": strategy,
-        "impulse_kgms": impulse_kgms,
-        "steps": ep.n_steps,
+        "direction_deg": direction,
+        "impulse_kgms": impulse,
+        "recovered": recovered,
+        "steps": n,
         "raw_steps_per_s": round(raw_sps, 1),
         "controlled_steps_per_s": round(ctrl_sps, 1),
         "ratio": round(ctrl_sps / raw_sps, 3),
-        "replay_max_qpos_error": float(np.abs(qpos_end - ep.qpos[-1]).max()),
+        "breakdown": {name: round(parts[name] / clocked_s, 3) for name in BREAKDOWN},
+        "replay_max_qpos_error": float(np.abs(qpos_end - episode.qpos[-1]).max()),
+    }
+
+
+def bench_all(repeats: int = 3, progress=None) -> list[dict]:
+    """:func:`bench` of every registered strategy on its :data:`BENCH_PUSHES` push."""
+    rows = []
+    for name in STRATEGIES:
+        rows.append(bench(repeats, strategy=name))
+        if progress is not None:
+            progress(name)
+    return rows
+
+
+class _TapedEnv(PushRecoveryEnv):
+    """The environment, keeping every physics step's torques and thorax wrench."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__(**kwargs)
+        self.ctrl: list[np.ndarray] = []
+        self.wrench: list[np.ndarray] = []
+
+    def _end_step(self, action: np.ndarray) -> bool:
+        fallen = super()._end_step(action)
+        self.ctrl.append(self.data.ctrl.copy())
+        self.wrench.append(self.data.xfrc_applied[self.ix.thorax_body].copy())
+        return fallen
+
+
+def _run_episode(env: PushRecoveryEnv, push: PushSpec, policy: MLPPolicy | None = None,
+                 actions: list[np.ndarray] | None = None) -> list[np.ndarray]:
+    """One episode of ``env`` under ``push``: the policy's actions, or the given ones
+    replayed; returns the actions taken."""
+    obs, _ = env.reset(options={"push": push})
+    taken: list[np.ndarray] = []
+    done = False
+    while not done:
+        action = actions[len(taken)] if actions is not None else policy.act(obs)
+        taken.append(action)
+        obs, _, terminated, truncated, _ = env.step(action)
+        done = terminated or truncated or (actions is not None and len(taken) == len(actions))
+    return taken
+
+
+def bench_env(repeats: int = 3) -> dict:
+    """Env steps and physics steps per second of ``pushlab/PushRecovery-v0`` over the
+    episodes of :data:`ENV_PUSHES` under the shipped PPO policy's actions (found in a first
+    pass, so the timed passes time the environment, not the network), against raw
+    ``mj_step`` replaying the same physics steps from the same settled state; best of
+    ``repeats`` each. ``replay_max_qpos_error`` compares each episode's last state."""
+    policy = MLPPolicy.load(DEFAULT_POLICY_DIR)
+    options = {"control_dt_s": policy.control_dt_s, "action_scale_rad": policy.action_scale_rad}
+    pushes = [PushSpec(d, impulse / 0.2) for d, impulse in ENV_PUSHES]
+    taped = _TapedEnv(**options)
+    plans, ends = [], []
+    for push in pushes:
+        plans.append(_run_episode(taped, push, policy))
+        ends.append((len(taped.ctrl), taped.data.qpos.copy()))
+    ctrl, wrench = np.array(taped.ctrl), np.array(taped.wrench)
+    env = PushRecoveryEnv(**options)
+    model, body = env.model, env.ix.thorax_body
+    initial = settled_state(env.variant)[0]
+    env_s, raw_s, qpos_error = [], [], 0.0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for push, actions in zip(pushes, plans, strict=True):
+            _run_episode(env, push, actions=actions)
+        env_s.append(time.perf_counter() - t0)
+        seconds, start = 0.0, 0
+        for stop, qpos in ends:
+            dt, qpos_end = _replay(model, initial, ctrl[start:stop], wrench[start:stop], body)
+            seconds += dt
+            qpos_error = max(qpos_error, float(np.abs(qpos_end - qpos).max()))
+            start = stop
+        raw_s.append(seconds)
+    physics_steps, env_steps = len(ctrl), sum(len(a) for a in plans)
+    physics_sps, raw_sps = physics_steps / min(env_s), physics_steps / min(raw_s)
+    return {
+        "episodes": len(pushes),
+        "env_steps": env_steps,
+        "physics_steps": physics_steps,
+        "env_steps_per_s": round(env_steps / min(env_s), 1),
+        "physics_steps_per_s": round(physics_sps, 1),
+        "raw_steps_per_s": round(raw_sps, 1),
+        "ratio": round(physics_sps / raw_sps, 3),
+        "replay_max_qpos_error": qpos_error,
     }

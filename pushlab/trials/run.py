@@ -19,6 +19,7 @@ import numpy as np
 import pushlab
 from pushlab.control.ankle import AnkleStrategy
 from pushlab.model.builder import load
+from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.loop import STATE_SPEC, simulate
@@ -72,9 +73,11 @@ def _perturb(spec: TrialSpec, data: mujoco.MjData, ix: ModelIndex) -> None:
         data.qpos[ix.qpos_adr] += rng.normal(0.0, spec.init_noise_rad, len(ix.qpos_adr))
 
 
-def run_episode(spec: TrialSpec, strategy: Strategy | None = None) -> tuple[Episode, Strategy]:
+def run_episode(spec: TrialSpec, strategy: Strategy | None = None,
+                clock: LoopClock | None = None) -> tuple[Episode, Strategy]:
     """Simulate one trial; its Episode and the strategy that ran it (by default the one the
-    spec names; a given ``strategy`` object runs instead, for strategies not registered)."""
+    spec names; a given ``strategy`` object runs instead, for strategies not registered).
+    ``clock``: the loop's sections timed (:mod:`pushlab.trials.bench`)."""
     model, data = settled_data(spec.variant)
     _perturb(spec, data, ModelIndex.of(model))
     mujoco.mj_forward(model, data)
@@ -83,7 +86,7 @@ def run_episode(spec: TrialSpec, strategy: Strategy | None = None) -> tuple[Epis
     if hasattr(strategy, "observe_push"):  # oracle strategies only (pushlab.control.mixed)
         strategy.observe_push(spec.push)
     episode = simulate(model, data, strategy, spec.push, spec.reaction_s, spec.end_s,
-                       settled_state(spec.variant)[1], spec.to_dict())
+                       settled_state(spec.variant)[1], spec.to_dict(), clock)
     return episode, strategy
 
 
@@ -154,11 +157,16 @@ def _record(spec: TrialSpec, mass_kg: float | None, **measured: object) -> dict:
     }
 
 
+def verdict(spec: TrialSpec, episode: Episode, strategy: Strategy) -> tuple[Outcome, dict]:
+    """The outcome of a simulated trial and its record."""
+    outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
+    return outcome, trial_record(spec, episode, outcome, getattr(strategy, "picked", None))
+
+
 def run_trial(spec: TrialSpec) -> TrialResult:
     """Simulate, classify and summarise one trial."""
     episode, strategy = run_episode(spec)
-    outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
-    record = trial_record(spec, episode, outcome, getattr(strategy, "picked", None))
+    outcome, record = verdict(spec, episode, strategy)
     return TrialResult(spec, episode, outcome, record, strategy.in_place, strategy.required_steps)
 
 
