@@ -11,7 +11,7 @@ export PYTHONHASHSEED := 0
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt -e '.[dev,train,onnx]'
+	$(PY) -m pip install -q -c constraints.txt -e '.[dev,train,onnx,ray]'
 	touch $(STAMP)
 
 setup: $(STAMP)  ## idempotent: reinstalls only when pyproject.toml or constraints.txt change
@@ -26,8 +26,8 @@ test: $(STAMP)  ## the fast suite (slow tests excluded)
 test-all: $(STAMP)
 	$(PY) -m pytest -q -m ''
 
-bench: $(STAMP)  ## controller overhead as a ratio of raw stepping
-	$(VENV)/bin/pushlab bench
+bench: $(STAMP)  ## every strategy: controlled vs raw steps/s, ratio and where the time goes
+	$(VENV)/bin/pushlab bench --all
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check pushlab tests examples
