@@ -240,7 +240,7 @@ def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
     columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[recovered]} recovered"), _RateColumn(),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
-    executor = make_executor(engine, workers, ray_address)
+    executor = make_executor(engine, workers, ray_address, tuple(config.variants))
     try:
         with Progress(*columns, console=Console(stderr=True), disable=not show_progress) as bar:
             runner = _Runner(store, executor, log_dir, config.logging, bar)

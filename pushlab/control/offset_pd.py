@@ -42,6 +42,19 @@ def offset_torques(state: SimState, q_stance: np.ndarray, action: np.ndarray,
                    action_scale_rad: float) -> np.ndarray:
     """Joint torques [N*m] of the stance PD on the offset targets plus gravity compensation;
     ``action`` is clipped to [-1, 1]."""
-    targets = q_stance + action_scale_rad * np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    return target_torques(state, offset_targets(q_stance, action, action_scale_rad))
+
+
+def offset_targets(q_stance: np.ndarray, action: np.ndarray, action_scale_rad: float) -> np.ndarray:
+    """The PD targets [rad] of an action (clipped to [-1, 1]); an action is held for many
+    physics steps, so its targets are made once (:func:`target_torques`)."""
+    return q_stance + action_scale_rad * np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+
+
+def target_torques(state: SimState, targets: np.ndarray) -> np.ndarray:
+    """:func:`offset_torques` for targets already made by :func:`offset_targets`."""
     tau = pd_torques(state.q, state.qdot, targets, state.ix.kp, state.ix.kd)
-    return tau + support_torques(state, split_for_cop(state, state.com[:2]), np.zeros(2))
+    return tau + support_torques(state, split_for_cop(state, state.com[:2]), _NO_FORCE)
+
+
+_NO_FORCE = np.zeros(2)

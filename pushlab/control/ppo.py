@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pushlab.control.offset_pd import observation, offset_torques
+from pushlab.control.offset_pd import observation, offset_targets, target_torques
 from pushlab.control.policy import load_policy
 from pushlab.sim.state import SimState
 
@@ -33,6 +33,7 @@ class PPOStrategy:
         self.q_stance = np.asarray(q_stance, dtype=float).copy()
         self.policy = load_policy(policy)
         self.action = np.zeros(len(self.q_stance))
+        self.targets = self.q_stance.copy()
         self.active = False
         self._ticks = 0
         self._substeps = 1
@@ -44,6 +45,7 @@ class PPOStrategy:
     def reset(self, state: SimState) -> None:
         self._substeps = max(1, round(self.policy.control_dt_s / state.model.opt.timestep))
         self.action = np.zeros(len(self.q_stance))
+        self.targets = offset_targets(self.q_stance, self.action, self.policy.action_scale_rad)
         self.active = False
         self._ticks = 0
 
@@ -54,8 +56,9 @@ class PPOStrategy:
         if self.active:
             if self._ticks % self._substeps == 0:
                 self.action = self.policy.act(observation(state, self.q_stance))
+                self.targets = offset_targets(self.q_stance, self.action, self.policy.action_scale_rad)
             self._ticks += 1
-        return offset_torques(state, self.q_stance, self.action, self.policy.action_scale_rad)
+        return target_torques(state, self.targets)
 
     def events(self) -> list[tuple[str, dict]]:
         return []

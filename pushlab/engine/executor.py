@@ -19,7 +19,7 @@ from typing import Any
 
 from pushlab.engine.logs import log_now, write_logs
 from pushlab.engine.ordered import map_in_order
-from pushlab.trials.run import error_record, run_trial
+from pushlab.trials.run import adopt_settled_states, error_record, run_trial, settled_state
 from pushlab.trials.spec import TrialSpec
 from pushlab.validate import InputError
 
@@ -87,11 +87,19 @@ class InlineExecutor(Executor):
 
 
 class LocalPool(ProcessPoolExecutor):
-    """A pool of ``workers`` processes started clean (MP_START_METHOD)."""
+    """A pool of ``workers`` processes started clean (MP_START_METHOD), warm before their
+    first trial: the forkserver imports the trial stack once (every pool of this process
+    forks from it) and each worker adopts the settled stance of ``variants`` from this
+    process (:func:`pushlab.trials.run.adopt_settled_states`) instead of settling again."""
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, variants: tuple[str, ...] = ("nominal",)) -> None:
         pin_blas_threads()
-        super().__init__(workers, mp_context=mp.get_context(MP_START_METHOD))
+        context = mp.get_context(MP_START_METHOD)
+        if MP_START_METHOD == "forkserver":
+            context.set_forkserver_preload([__name__])
+        states = {v: settled_state(v) for v in variants}
+        super().__init__(workers, mp_context=context, initializer=adopt_settled_states,
+                         initargs=(states,))
         self.capacity = workers
 
 
@@ -136,10 +144,12 @@ def check_engine(engine: str, workers: int | None) -> None:
 
 
 def make_executor(engine: str = "local", workers: int | None = None,
-                  ray_address: str | None = None) -> Executor:
-    """An executor with a ``capacity`` (trials it runs at once) for :func:`run_one`."""
+                  ray_address: str | None = None,
+                  variants: tuple[str, ...] = ("nominal",)) -> Executor:
+    """An executor with a ``capacity`` (trials it runs at once) for :func:`run_one`; a
+    local pool's workers start with the settled stance of ``variants``."""
     check_engine(engine, workers)
     if engine == "ray":
         return RayExecutor(workers, ray_address)
     n = workers or os.cpu_count() or 1
-    return InlineExecutor() if n == 1 else LocalPool(n)
+    return InlineExecutor() if n == 1 else LocalPool(n, variants)

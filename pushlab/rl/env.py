@@ -31,7 +31,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from pushlab.control.offset_pd import OBS_DIM, observation, offset_torques
+from pushlab.control.offset_pd import OBS_DIM, observation, offset_targets, target_torques
 from pushlab.model.builder import load
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
@@ -98,16 +98,20 @@ class PushRecoveryEnv(gym.Env):
                         self.duration_s, float(rng.uniform(*self.push_start_range_s)))
 
     def _begin_step(self) -> None:
-        """The first half of a physics step: the push, ``mj_step1``, fresh state queries."""
-        apply_push(self.push, self.model, self.data, self.ix, self.k * self.dt, self.dt)
+        """The first half of a physics step: the push (until the step after it ends, which
+        clears it), ``mj_step1``, fresh state queries."""
+        t = self.k * self.dt
+        if t <= self.push.end_s + self.dt:
+            apply_push(self.push, self.model, self.data, self.ix, t, self.dt)
         mujoco.mj_step1(self.model, self.data)
         self.state.refresh()
 
-    def _end_step(self, action: np.ndarray) -> bool:
-        """The second half: torques for ``action``, ``mj_step2``, sensed contacts; True
-        once the body has fallen."""
+    def _end_step(self, targets: np.ndarray) -> bool:
+        """The second half: torques toward an action's ``targets``
+        (:func:`pushlab.control.offset_pd.offset_targets`), ``mj_step2``, sensed contacts;
+        True once the body has fallen."""
         m, d, s, ix = self.model, self.data, self.state, self.ix
-        d.ctrl[:] = offset_torques(s, self.q_stance, action, self.action_scale_rad)
+        d.ctrl[:] = target_torques(s, targets)
         mujoco.mj_step2(m, d)
         geoms, _, force = Q.ground_contacts(d, ix)
         s.sense_contacts(geoms, force)
@@ -125,10 +129,10 @@ class PushRecoveryEnv(gym.Env):
         self.push = self._draw_push(options)
         self.k, self.fallen = 0, False
         self.end_k = round((self.push.end_s + self.settle_s) / self.dt)
-        zero = np.zeros(len(self.q_stance))
+        stance = offset_targets(self.q_stance, np.zeros(len(self.q_stance)), self.action_scale_rad)
         self._begin_step()
         while self.k * self.dt + 0.5 * self.dt < self.push.end_s:
-            self._end_step(zero)
+            self._end_step(stance)
             self._begin_step()
         info = {"push_start_s": self.push.start_s, "push_direction_deg": self.push.direction_deg,
                 "push_impulse_kgms": self.push.impulse_kgms}
@@ -136,10 +140,11 @@ class PushRecoveryEnv(gym.Env):
 
     def step(self, action: np.ndarray):
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        targets = offset_targets(self.q_stance, action, self.action_scale_rad)
         for i in range(self.substeps):
             if i:
                 self._begin_step()
-            if self._end_step(action) or self.k >= self.end_k:
+            if self._end_step(targets) or self.k >= self.end_k:
                 break
         self._begin_step()
         fallen = self.fallen

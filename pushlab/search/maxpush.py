@@ -209,7 +209,7 @@ def maxpush(strategy: str, directions_deg: list[float], *, variant: str = "nomin
             if progress is not None:
                 progress(results[-1])
         return results
-    with LocalPool(n_workers) as pool:
+    with LocalPool(n_workers, (variant,)) as pool:
         return map_in_order(pool, _call, jobs, progress)
 
 

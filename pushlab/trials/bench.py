@@ -144,8 +144,8 @@ class _TapedEnv(PushRecoveryEnv):
         self.ctrl: list[np.ndarray] = []
         self.wrench: list[np.ndarray] = []
 
-    def _end_step(self, action: np.ndarray) -> bool:
-        fallen = super()._end_step(action)
+    def _end_step(self, targets: np.ndarray) -> bool:
+        fallen = super()._end_step(targets)
         self.ctrl.append(self.data.ctrl.copy())
         self.wrench.append(self.data.xfrc_applied[self.ix.thorax_body].copy())
         return fallen

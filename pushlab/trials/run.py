@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import mujoco
 import numpy as np
@@ -48,13 +47,25 @@ def stance_pose(variant: str) -> np.ndarray:
     return qpos[ModelIndex.of(model).qpos_adr].copy()
 
 
-@lru_cache(maxsize=16)
+_SETTLED: dict[str, tuple[np.ndarray, float]] = {}
+"""The settled states this process has computed or adopted, by variant."""
+
+
 def settled_state(variant: str) -> tuple[np.ndarray, float]:
     """The variant's quiescent state (:func:`pushlab.sim.settle.settle`, held by the ankle
     strategy, whose CoM damping, Eq. 1 aimed at the keyframe's CoM, removes the residual
-    sway) and its pelvis z [m]."""
-    model, qpos = load(variant)
-    return settle(model, qpos, AnkleStrategy(stance_pose(variant)))
+    sway) and its pelvis z [m]; computed once per process (or adopted)."""
+    if variant not in _SETTLED:
+        model, qpos = load(variant)
+        _SETTLED[variant] = settle(model, qpos, AnkleStrategy(stance_pose(variant)))
+    return _SETTLED[variant]
+
+
+def adopt_settled_states(states: dict[str, tuple[np.ndarray, float]]) -> None:
+    """Take the settled states another process on this machine computed (a worker pool's
+    parent, :class:`pushlab.engine.executor.LocalPool`): the same code on the same machine
+    gives the same bits, so a worker need not settle each variant again."""
+    _SETTLED.update(states)
 
 
 def settled_data(variant: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
