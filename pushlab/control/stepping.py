@@ -378,8 +378,8 @@ class SteppingStrategy(StanceController):
             kp[self._gain_joints] *= ramp(state.time_s, self.touchdown_s, BETA2_S)
         if self._phase in LEVEL_FEET_PHASES:
             self._level_feet(state)
-        tau = (kp * (self.targets - state.q) - ix.kd * state.qdot)
         if self._phase.startswith("swing"):
+            tau = kp * (self.targets - state.q) - ix.kd * state.qdot
             stance_only = (self.swing == "right", self.swing == "left")
             stance = N.other_side(self.swing)
             cop = clip_to_sole(state, N.SIDES.index(stance), self._stance_cop(state),
@@ -413,13 +413,14 @@ class SteppingStrategy(StanceController):
         if self._phase == "upright" or (self._phase == "shift" and not self.catching):
             duration = BETA3_S if self._phase == "upright" else trailing.SHIFT_S
             frac = ramp(state.time_s, self.upright_start_s, duration)
-            goal = np.append((1 - frac) * self.com_from + frac * self.com_to, 0.0)
+            goal = np.array([*((1 - frac) * self.com_from + frac * self.com_to), 0.0])
             w = UPRIGHT_OMEGA_RADPS if self._phase == "upright" else trailing.SHIFT_OMEGA_RADPS
             f = com_force(state.com, state.com_vel, goal, mass * w ** 2, 2.0 * mass * w)
         if all(state.feet_in_contact) or self.steps > 1:
             solution = double_support_torques(state, self._whole_body_goal(state, f / mass, kp))
             if solution is not None:
                 return solution.torque_nm
+        tau = kp * (self.targets - state.q) - ix.kd * state.qdot
         cop = cop_for_force(state, f)
         split = split_for_cop(state, cop, toe_x_m=ix.sole_mtp_x_m - STANCE_COP_MARGIN_M,
                               min_share=DAMP_MIN_SHARE)
@@ -462,7 +463,7 @@ class SteppingStrategy(StanceController):
         if self._phase == "shift":
             unload = 1 - self._front()
             acc_z = -2.0 * w * state.com_vel[2]
-        return WholeBodyGoal(np.append(com_acc_xy_mps2, acc_z), self.yaw, self.pelvis_pitch,
+        return WholeBodyGoal(np.array([*com_acc_xy_mps2, acc_z]), self.yaw, self.pelvis_pitch,
                              self.targets, kp / state.ix.kp, unload)
 
     def _swing_targets(self, pose: dict[str, float], state: SimState) -> np.ndarray:
@@ -502,13 +503,16 @@ class SteppingStrategy(StanceController):
     def _level_feet(self, state: SimState) -> None:
         """Phase 2: both ankles servo their soles level in the world (the stance pose's
         ankle angles would roll the inclined trailing leg's foot onto its toes)."""
-        idx = state.ix.joint_index
-        for k, side in enumerate(N.SIDES):
-            sign = 1.0 if side == "left" else -1.0
-            flex, inv = idx(N.side_name(side, "ankle_flex")), idx(N.side_name(side, "ankle_inv"))
+        for k, (flex, inv) in enumerate(_ANKLE_JOINTS):
+            sign = 1.0 if k == 0 else -1.0
             pitch, roll = heading_tilt(state, state.ix.foot_body[k])
             self.targets[flex] = state.q[flex] - pitch
             self.targets[inv] = state.q[inv] + sign * roll
+
+
+_ANKLE_JOINTS = tuple((N.JOINT_NAMES.index(N.side_name(side, "ankle_flex")),
+                       N.JOINT_NAMES.index(N.side_name(side, "ankle_inv"))) for side in N.SIDES)
+"""(flexion, inversion) positions of the left and right ankles in the joint vectors."""
 
 
 def stepping_leg(com_vel_xy: np.ndarray, left_foot_xy: np.ndarray,

@@ -145,8 +145,8 @@ def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, f
 def heading_tilt(state: SimState, body: int) -> tuple[float, float]:
     """A body's (pitch, roll) [rad] in its heading frame: the rotations about the heading
     frame's y (nose down positive) and x axes that tilt its z axis from vertical."""
-    frame = state.data.xmat[body].reshape(3, 3)
-    yaw = body_yaw(state, body)
-    c, s = np.cos(yaw), np.sin(yaw)
-    zx, zy, zz = c * frame[0, 2] + s * frame[1, 2], -s * frame[0, 2] + c * frame[1, 2], frame[2, 2]
+    frame = state.data.xmat[body].tolist()  # row-major 3x3, as floats
+    yaw = float(np.arctan2(frame[3], frame[0]))  # body_yaw
+    c, s = float(np.cos(yaw)), float(np.sin(yaw))
+    zx, zy, zz = c * frame[2] + s * frame[5], -s * frame[2] + c * frame[5], frame[8]
     return float(np.arctan2(zx, zz)), float(np.arctan2(-zy, zz))
