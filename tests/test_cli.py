@@ -86,9 +86,26 @@ def test_bench_reports_a_ratio_from_one_run() -> None:
     out = _run("bench", "--repeats", "1", "--json")
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
-    assert set(result) >= {"raw_steps_per_s", "controlled_steps_per_s", "ratio"}
+    assert set(result) >= {"raw_steps_per_s", "controlled_steps_per_s", "ratio", "breakdown"}
     assert 0 < result["ratio"] < 1.5
     assert result["replay_max_qpos_error"] < 1e-9
+    parts = result["breakdown"]
+    assert set(parts) == {"physics", "strategy", "contact_qp", "recording", "verdict", "loop"}
+    assert sum(parts.values()) == pytest.approx(1.0, abs=0.01)
+    assert parts["contact_qp"] == 0.0 and min(parts.values()) >= 0.0  # stance solves no QP
+    assert parts["physics"] > 0.0 and parts["strategy"] > 0.0
+
+
+@pytest.mark.parametrize(("args", "named"), [
+    (["--strategy", "nope"], "nope"), (["--impulse", "-1"], "-1"), (["--repeats", "0"], "0"),
+    (["--direction", "inf"], "inf"),
+])
+def test_bench_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named: str) -> None:
+    out = _run("bench", *args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and named in lines[0] and "Traceback" not in out.stderr
+    assert out.stdout == ""
 
 
 def test_a_missing_control_table_exits_2_naming_it(tmp_path, monkeypatch, capsys) -> None:
@@ -106,11 +123,6 @@ def test_a_missing_control_table_exits_2_naming_it(tmp_path, monkeypatch, capsys
     lines = out.err.strip().splitlines()
     assert len(lines) == 1 and "double-step.json" in lines[0] and "search-steps" in lines[0]
     assert out.out == ""
-
-
-def test_bench_refuses_an_unknown_strategy() -> None:
-    out = _run("bench", "--strategy", "flail")
-    assert out.returncode == 2 and "flail" in out.stderr and "Traceback" not in out.stderr
 
 
 def test_help_shows_the_units_in_brackets() -> None:

@@ -166,15 +166,16 @@ def _run_episode(env: PushRecoveryEnv, push: PushSpec, policy: MLPPolicy | None 
     return taken
 
 
-def bench_env(repeats: int = 3) -> dict:
-    """Env steps and physics steps per second of ``pushlab/PushRecovery-v0`` over the
-    episodes of :data:`ENV_PUSHES` under the shipped PPO policy's actions (found in a first
-    pass, so the timed passes time the environment, not the network), against raw
+def bench_env(repeats: int = 3,
+              env_pushes: tuple[tuple[float, float], ...] = ENV_PUSHES) -> dict:
+    """Env steps and physics steps per second of ``pushlab/PushRecovery-v0`` over one
+    episode per push of ``env_pushes`` under the shipped PPO policy's actions (found in a
+    first pass, so the timed passes time the environment, not the network), against raw
     ``mj_step`` replaying the same physics steps from the same settled state; best of
     ``repeats`` each. ``replay_max_qpos_error`` compares each episode's last state."""
     policy = MLPPolicy.load(DEFAULT_POLICY_DIR)
     options = {"control_dt_s": policy.control_dt_s, "action_scale_rad": policy.action_scale_rad}
-    pushes = [PushSpec(d, impulse / 0.2) for d, impulse in ENV_PUSHES]
+    pushes = [PushSpec(d, impulse / 0.2) for d, impulse in env_pushes]
     taped = _TapedEnv(**options)
     plans, ends = [], []
     for push in pushes:
