@@ -37,15 +37,19 @@ def test_unrecovered_trial_still_exits_zero() -> None:
 
 
 @pytest.mark.parametrize(("args", "named"), [
-    (["--impulse", "-5"], "-5"),
-    (["--direction", "abc", "--impulse", "5"], "abc"),
-    (["--strategy", "flail", "--impulse", "5"], "flail"),
-    (["--variant", "giant", "--impulse", "5"], "giant"),
-    (["--impulse", "5", "--duration", "0"], "0"),
-    (["--impulse", "5", "--mcap", "--rrd"], "--rrd"),
+    (["trial", "--impulse", "-5"], "-5"),
+    (["trial", "--direction", "abc", "--impulse", "5"], "abc"),
+    (["trial", "--strategy", "flail", "--impulse", "5"], "flail"),
+    (["trial", "--variant", "giant", "--impulse", "5"], "giant"),
+    (["trial", "--impulse", "5", "--duration", "0"], "0"),
+    (["trial", "--impulse", "5", "--mcap", "--rrd"], "--rrd"),
+    (["bench", "--strategy", "nope"], "nope"),
+    (["bench", "--impulse", "-1"], "-1"),
+    (["bench", "--repeats", "0"], "0"),
+    (["bench", "--direction", "inf"], "inf"),
 ])
 def test_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named: str) -> None:
-    out = _run("trial", *args)
+    out = _run(*args)
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and named in lines[0] and "Traceback" not in out.stderr
@@ -94,18 +98,6 @@ def test_bench_reports_a_ratio_from_one_run() -> None:
     assert sum(parts.values()) == pytest.approx(1.0, abs=0.01)
     assert parts["contact_qp"] == 0.0 and min(parts.values()) >= 0.0  # stance solves no QP
     assert parts["physics"] > 0.0 and parts["strategy"] > 0.0
-
-
-@pytest.mark.parametrize(("args", "named"), [
-    (["--strategy", "nope"], "nope"), (["--impulse", "-1"], "-1"), (["--repeats", "0"], "0"),
-    (["--direction", "inf"], "inf"),
-])
-def test_bench_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named: str) -> None:
-    out = _run("bench", *args)
-    assert out.returncode == 2
-    lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and named in lines[0] and "Traceback" not in out.stderr
-    assert out.stdout == ""
 
 
 def test_a_missing_control_table_exits_2_naming_it(tmp_path, monkeypatch, capsys) -> None:
