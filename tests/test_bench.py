@@ -1,10 +1,11 @@
-"""pushlab bench (trials/bench.py): its measurements leave the physics alone, its replays
+"""pushlab bench (trials/bench.py, rl/bench.py): its measurements leave the physics alone, its replays
 follow the measured trajectories, and every strategy has a bench push."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from pushlab.rl.bench import bench_env
 from pushlab.sim.clock import SECTIONS, LoopClock
 from pushlab.sim.push import PushSpec
 from pushlab.trials import bench as B
@@ -32,7 +33,7 @@ def test_every_strategy_has_a_bench_push() -> None:
 def test_the_environment_bench_replays_its_episodes() -> None:
     """One short episode: raw stepping of the environment's own torques and push lands on
     the environment's last state, and the counts are the episode's."""
-    result = B.bench_env(1, ((180.0, 30.0),))
+    result = bench_env(1, ((180.0, 30.0),))
     assert result["replay_max_qpos_error"] == 0.0
     assert result["episodes"] == 1 and 0 < result["env_steps"] < result["physics_steps"]
     assert 0.0 < result["ratio"] < 1.5

@@ -391,6 +391,7 @@ def bench(
     the controlled trial's time goes."""
     from rich.progress import Progress
 
+    from pushlab.rl.bench import bench_env
     from pushlab.trials import bench as B
 
     if repeats < 1:
@@ -400,7 +401,7 @@ def bench(
     check_finite("--direction", direction)
     if env:
         with err.status("benchmarking the environment"):
-            result: dict | list[dict] = B.bench_env(repeats)
+            result: dict | list[dict] = bench_env(repeats)
     elif all_strategies:
         with Progress(console=err, transient=True) as bar:
             task = bar.add_task("strategies", total=len(B.STRATEGIES))

@@ -7,8 +7,8 @@ that trial's recorded torques and push wrench from the same initial state (the s
 trajectory and contacts, only the controller's cost gone); and the trial once more with
 the loop's sections clocked (:class:`pushlab.sim.clock.LoopClock`), whose shares of that
 run's time are the breakdown (the clock's own reads fall in ``loop``). The ratio is
-controlled over raw steps per second. :func:`bench_env` does the same for the gymnasium
-environment driven by the shipped PPO policy's actions.
+controlled over raw steps per second. :func:`pushlab.rl.bench.bench_env` does the same
+for the gymnasium environment.
 """
 
 from __future__ import annotations
@@ -19,9 +19,7 @@ import mujoco
 import numpy as np
 
 from pushlab.control import contact_qp
-from pushlab.control.ppo import DEFAULT_POLICY_DIR, MLPPolicy
 from pushlab.model.builder import load
-from pushlab.rl.env import PushRecoveryEnv
 from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
@@ -48,11 +46,9 @@ it recovers (``none``, which recovers nothing, falls under it and its trial stop
 BREAKDOWN = ("physics", "strategy", "contact_qp", "recording", "verdict", "loop")
 """The breakdown's parts: the loop's sections (``strategy`` without its contact QP), the
 contact QP (:func:`pushlab.control.contact_qp.double_support_torques`) and the verdict."""
-ENV_PUSHES: tuple[tuple[float, float], ...] = ((0.0, 20.0), (-90.0, 30.0), (180.0, 10.0), (-45.0, 25.0))
-"""(direction [deg], impulse [kg m/s]) of the environment's episodes in ``bench --env``."""
 
 
-def _replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, wrench: np.ndarray,
+def replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, wrench: np.ndarray,
             body: int) -> tuple[float, np.ndarray]:
     """Raw ``mj_step`` over recorded controls and thorax wrenches from ``initial``;
     (seconds, qpos after the last step)."""
@@ -100,7 +96,7 @@ def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "
     for _ in range(repeats):
         episode, recovered, seconds, _ = _timed_trial(spec)
         controlled.append(seconds)
-        dt_raw, qpos_end = _replay(model, episode.initial_state, episode.ctrl[:-1],
+        dt_raw, qpos_end = replay(model, episode.initial_state, episode.ctrl[:-1],
                                    episode.push_wrench[:-1], body)
         raw.append(dt_raw * episode.n_steps / (episode.n_steps - 1))
     clock = LoopClock()
@@ -134,79 +130,3 @@ def bench_all(repeats: int = 3, progress=None) -> list[dict]:
         if progress is not None:
             progress(name)
     return rows
-
-
-class _TapedEnv(PushRecoveryEnv):
-    """The environment, keeping every physics step's torques and thorax wrench."""
-
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__(**kwargs)
-        self.ctrl: list[np.ndarray] = []
-        self.wrench: list[np.ndarray] = []
-
-    def _end_step(self, targets: np.ndarray) -> bool:
-        fallen = super()._end_step(targets)
-        self.ctrl.append(self.data.ctrl.copy())
-        self.wrench.append(self.data.xfrc_applied[self.ix.thorax_body].copy())
-        return fallen
-
-
-def _run_episode(env: PushRecoveryEnv, push: PushSpec, policy: MLPPolicy | None = None,
-                 actions: list[np.ndarray] | None = None) -> list[np.ndarray]:
-    """One episode of ``env`` under ``push``: the policy's actions, or the given ones
-    replayed; returns the actions taken."""
-    obs, _ = env.reset(options={"push": push})
-    taken: list[np.ndarray] = []
-    done = False
-    while not done:
-        action = actions[len(taken)] if actions is not None else policy.act(obs)
-        taken.append(action)
-        obs, _, terminated, truncated, _ = env.step(action)
-        done = terminated or truncated or (actions is not None and len(taken) == len(actions))
-    return taken
-
-
-def bench_env(repeats: int = 3,
-              env_pushes: tuple[tuple[float, float], ...] = ENV_PUSHES) -> dict:
-    """Env steps and physics steps per second of ``pushlab/PushRecovery-v0`` over one
-    episode per push of ``env_pushes`` under the shipped PPO policy's actions (found in a
-    first pass, so the timed passes time the environment, not the network), against raw
-    ``mj_step`` replaying the same physics steps from the same settled state; best of
-    ``repeats`` each. ``replay_max_qpos_error`` compares each episode's last state."""
-    policy = MLPPolicy.load(DEFAULT_POLICY_DIR)
-    options = {"control_dt_s": policy.control_dt_s, "action_scale_rad": policy.action_scale_rad}
-    pushes = [PushSpec(d, impulse / 0.2) for d, impulse in env_pushes]
-    taped = _TapedEnv(**options)
-    plans, ends = [], []
-    for push in pushes:
-        plans.append(_run_episode(taped, push, policy))
-        ends.append((len(taped.ctrl), taped.data.qpos.copy()))
-    ctrl, wrench = np.array(taped.ctrl), np.array(taped.wrench)
-    env = PushRecoveryEnv(**options)
-    model, body = env.model, env.ix.thorax_body
-    initial = settled_state(env.variant)[0]
-    env_s, raw_s, qpos_error = [], [], 0.0
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for push, actions in zip(pushes, plans, strict=True):
-            _run_episode(env, push, actions=actions)
-        env_s.append(time.perf_counter() - t0)
-        seconds, start = 0.0, 0
-        for stop, qpos in ends:
-            dt, qpos_end = _replay(model, initial, ctrl[start:stop], wrench[start:stop], body)
-            seconds += dt
-            qpos_error = max(qpos_error, float(np.abs(qpos_end - qpos).max()))
-            start = stop
-        raw_s.append(seconds)
-    physics_steps, env_steps = len(ctrl), sum(len(a) for a in plans)
-    physics_sps, raw_sps = physics_steps / min(env_s), physics_steps / min(raw_s)
-    return {
-        "episodes": len(pushes),
-        "env_steps": env_steps,
-        "physics_steps": physics_steps,
-        "env_steps_per_s": round(env_steps / min(env_s), 1),
-        "physics_steps_per_s": round(physics_sps, 1),
-        "raw_steps_per_s": round(raw_sps, 1),
-        "ratio": round(physics_sps / raw_sps, 3),
-        "replay_max_qpos_error": qpos_error,
-    }
