@@ -94,7 +94,7 @@ def test_bench_reports_a_ratio_from_one_run() -> None:
     assert 0 < result["ratio"] < 1.5
     assert result["replay_max_qpos_error"] < 1e-9
     parts = result["breakdown"]
-    assert set(parts) == {"physics", "strategy", "contact_qp", "recording", "verdict", "loop"}
+    assert set(parts) == {"physics", "strategy", "contact_qp", "recording", "verdict", "other"}
     assert sum(parts.values()) == pytest.approx(1.0, abs=0.01)
     assert parts["contact_qp"] == 0.0 and min(parts.values()) >= 0.0  # stance solves no QP
     assert parts["physics"] > 0.0 and parts["strategy"] > 0.0

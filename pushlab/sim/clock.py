@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import time
 
-SECTIONS = ("physics", "strategy", "recording", "loop")
+SECTIONS = ("physics", "strategy", "recording", "other")
 """``physics``: ``mj_step1`` and ``mj_step2``; ``strategy``: its torques, activation and
 events; ``recording``: the Episode's state and solved contacts, the foot-load sensing;
-``loop``: the push, the fall check and the loop itself."""
+``other``: the push, the fall check and the loop's own work."""
 
 
 class LoopClock:

@@ -62,7 +62,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
         t = k * dt
         force = apply_push(push, model, data, ix, t, dt) if t <= push_until_s else no_force
         if lap:
-            lap("loop")
+            lap("other")
         mujoco.mj_step1(model, data)
         if lap:
             lap("physics")

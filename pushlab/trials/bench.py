@@ -6,7 +6,7 @@ recording; then its verdict: classification and trial record); raw ``mj_step`` r
 that trial's recorded torques and push wrench from the same initial state (the same
 trajectory and contacts, only the controller's cost gone); and the trial once more with
 the loop's sections clocked (:class:`pushlab.sim.clock.LoopClock`), whose shares of that
-run's time are the breakdown (the clock's own reads fall in ``loop``). The ratio is
+run's time are the breakdown (the clock's own reads fall in ``other``). The ratio is
 controlled over raw steps per second. :func:`pushlab.rl.bench.bench_env` does the same
 for the gymnasium environment.
 """
@@ -43,13 +43,14 @@ BENCH_PUSHES: dict[str, tuple[float, float]] = {
 }
 """(direction [deg], impulse [kg m/s]) of the push ``bench --all`` gives each strategy: one
 it recovers (``none``, which recovers nothing, falls under it and its trial stops early)."""
-BREAKDOWN = ("physics", "strategy", "contact_qp", "recording", "verdict", "loop")
-"""The breakdown's parts: the loop's sections (``strategy`` without its contact QP), the
+BREAKDOWN = ("physics", "strategy", "contact_qp", "recording", "verdict", "other")
+"""The breakdown's parts: the loop's sections (``strategy`` without its contact QP; ``other``
+also holds the trial's setup: settled state copied in, strategy built, Episode frozen), the
 contact QP (:func:`pushlab.control.contact_qp.double_support_torques`) and the verdict."""
 
 
 def replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, wrench: np.ndarray,
-            body: int) -> tuple[float, np.ndarray]:
+           body: int) -> tuple[float, np.ndarray]:
     """Raw ``mj_step`` over recorded controls and thorax wrenches from ``initial``;
     (seconds, qpos after the last step)."""
     data = mujoco.MjData(model)
@@ -105,7 +106,7 @@ def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "
     qp_s = contact_qp.TALLY.seconds - qp_before
     parts = {**clock.seconds, "verdict": verdict_s, "contact_qp": qp_s}
     parts["strategy"] -= qp_s
-    parts["loop"] += clocked_s - verdict_s - sum(clock.seconds.values())
+    parts["other"] += clocked_s - verdict_s - sum(clock.seconds.values())
     n = episode.n_steps
     ctrl_sps, raw_sps = n / min(controlled), n / min(raw)
     return {
