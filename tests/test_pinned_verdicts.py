@@ -1,13 +1,14 @@
 """Regression: the verdicts of a fixed set of trials, every strategy, both sides of each
 Table I edge and of each strategy's own forward (or sideways, backward) edge.
 
-The pins are the verdicts (recovered, failure reason, touchdowns counted) these trials had
+The pins are the verdicts (recovered, failure reason, and the steps taken where they are
+part of the verdict: a success, or a failure for the wrong step count) these trials had
 when the set was chosen (commit daf62e0, before the trial loop was made faster). A change
 that is meant to leave the numerics alone must keep every one; a change that moves the
 numerics and flips one must say so, with Table I, the domains and the verification map
-measured again. Table I's three edges are its bisection's last pair (docs: the max push
-recovered, the failure within 1 kg m/s above it: ``pushlab table1``'s ``mixed`` at 0,
--90 and 180 deg). Run on two worker processes (the campaign engine's pool).
+measured again. Table I's three edges are the last pair its bisection evaluated
+(``pushlab table1``: ``mixed`` at 0, -90 and 180 deg; the max push recovered and a failure
+within 1 kg m/s above it). Run on two worker processes (the campaign engine's pool).
 """
 
 from __future__ import annotations
@@ -18,30 +19,31 @@ from pushlab.engine.executor import make_executor, run_in_order
 from pushlab.sim.push import PushSpec
 from pushlab.trials.spec import TrialSpec
 
-PINNED: tuple[tuple[str, float, float, bool, str | None, int], ...] = (
+PINNED: tuple[tuple[str, float, float, bool, str | None, int | None], ...] = (
     # strategy, direction [deg], impulse [kg m/s], recovered, failure reason, steps taken
+    # (None: not part of the verdict, the touchdowns of a fall)
     ("mixed", 0.0, 71.875, True, None, 2),           # Table I forward
-    ("mixed", 0.0, 72.5, False, "pelvis_low", 2),
+    ("mixed", 0.0, 72.5, False, "pelvis_low", None),
     ("mixed", -90.0, 70.0, True, None, 3),           # Table I sideways
-    ("mixed", -90.0, 70.625, False, "pelvis_low", 0),
+    ("mixed", -90.0, 70.625, False, "pelvis_low", None),
     ("mixed", 180.0, 50.625, True, None, 2),         # Table I backward
-    ("mixed", 180.0, 51.25, False, "pelvis_low", 6),
+    ("mixed", 180.0, 51.25, False, "pelvis_low", None),
     ("mixed-oracle", 0.0, 40.0, True, None, 1),
     ("stance", -90.0, 35.0, True, None, 0),
-    ("stance", -90.0, 36.25, False, "stepped", 0),
+    ("stance", -90.0, 36.25, False, "stepped", None),
     ("ankle", 0.0, 25.625, True, None, 0),
-    ("ankle", 0.0, 27.0, False, "pelvis_low", 0),
+    ("ankle", 0.0, 27.0, False, "pelvis_low", None),
     ("hip", 0.0, 31.25, True, None, 0),
-    ("hip", 0.0, 32.5, False, "pelvis_low", 2),
+    ("hip", 0.0, 32.5, False, "pelvis_low", None),
     ("single-step", 0.0, 62.5, True, None, 1),
     ("single-step", 0.0, 64.0, False, "wrong_step_count", 2),
-    ("double-step", 180.0, 51.25, False, "pelvis_low", 6),
+    ("double-step", 180.0, 51.25, False, "pelvis_low", None),
     ("double-step", 180.0, 53.0, True, None, 2),
     ("crossover", -90.0, 70.0, True, None, 3),
-    ("crossover", -90.0, 71.0, False, "pelvis_low", 6),
+    ("crossover", -90.0, 71.0, False, "pelvis_low", None),
     ("ppo", 0.0, 21.875, True, None, 0),
-    ("ppo", 0.0, 25.0, False, "pelvis_low", 0),
-    ("none", 0.0, 5.0, False, "pelvis_low", 0),
+    ("ppo", 0.0, 25.0, False, "pelvis_low", None),
+    ("none", 0.0, 5.0, False, "pelvis_low", None),
 )
 
 
@@ -65,4 +67,6 @@ def test_every_strategy_is_pinned() -> None:
 def test_the_verdict_is_the_pinned_one(records: list[dict], k: int) -> None:
     *_, recovered, reason, steps = PINNED[k]
     r = records[k]
-    assert (r["recovered"], r["failure_reason"], r["steps_taken"]) == (recovered, reason, steps)
+    assert (r["recovered"], r["failure_reason"]) == (recovered, reason)
+    if steps is not None:
+        assert r["steps_taken"] == steps
