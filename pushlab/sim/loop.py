@@ -103,4 +103,5 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
 
 def _fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
     """A fall is certain: the pelvis is low or something other than a foot is down."""
-    return bool(data.xpos[ix.pelvis_body, 2] < low_z or (ix.geom_foot_side[floor_geoms] < 0).any())
+    return bool(data.xpos[ix.pelvis_body, 2] < low_z
+                or (len(floor_geoms) > 0 and min(ix.geom_foot_side[floor_geoms].tolist()) < 0))

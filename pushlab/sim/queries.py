@@ -85,7 +85,7 @@ def ground_contacts(data: mujoco.MjData, ix: ModelIndex) -> tuple[np.ndarray, np
     geoms = con.geom
     on_floor = _floor_mask(geoms, ix)
     adr, dims = con.efc_address[on_floor], con.dim[on_floor]
-    if not ix.elliptic_cones and len(adr) and adr.min() >= 0 and (dims == 3).all():
+    if not ix.elliptic_cones and len(adr) and min(adr.tolist()) >= 0 and set(dims.tolist()) == {3}:
         rows = adr[:, None] + _PYRAMID_FACETS_3
         force = data.efc_force[rows].sum(axis=1)
     else:
@@ -154,8 +154,8 @@ def capture_point(com: np.ndarray, com_vel: np.ndarray, gravity_mps2: float) -> 
 
 def foot_in_contact(geom_ids: np.ndarray, ix: ModelIndex) -> tuple[bool, bool]:
     """Whether each foot (left, right) touches the floor, from the floor contacts' geoms."""
-    sides = ix.geom_foot_side[geom_ids]
-    return bool((sides == 0).any()), bool((sides == 1).any())
+    sides = set(ix.geom_foot_side[geom_ids].tolist())  # a few ids: cheaper than two reductions
+    return 0 in sides, 1 in sides
 
 
 def rotate_by_quats(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
