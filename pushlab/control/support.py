@@ -132,9 +132,11 @@ def regulate_load(state: SimState, split: SupportSplit) -> SupportSplit:
     load = state.foot_load_n
     if load is None:
         return split
-    deficit = np.maximum(0.0, MIN_MEASURED_LOAD_SHARE - load / weight_n(state))
-    share = split.share + LOAD_FEEDBACK_GAIN * deficit
-    return SupportSplit(share / share.sum(), split.point_xy)
+    weight = weight_n(state)
+    share = [w + LOAD_FEEDBACK_GAIN * max(0.0, MIN_MEASURED_LOAD_SHARE - f / weight)
+             for w, f in zip(split.share.tolist(), load.tolist(), strict=True)]  # two feet: floats
+    total = share[0] + share[1]
+    return SupportSplit(np.array([share[0] / total, share[1] / total]), split.point_xy)
 
 
 def support_torques(state: SimState, split: SupportSplit, force_xy_n: np.ndarray) -> np.ndarray:
