@@ -415,15 +415,17 @@ def bench(
         for key, value in result.items():  # type: ignore[union-attr]
             err.print(f"{key}: {value}")
     else:
-        err.print(_bench_table(result if isinstance(result, list) else [result]))
+        wide = err if err.is_terminal else Console(stderr=True, width=130)  # a log or `make bench`
+        wide.print(_bench_table(result if isinstance(result, list) else [result]))
 
 
 def _bench_table(rows: list[dict]) -> Table:
     """``pushlab bench``'s rows for people: steps/s, ratio, breakdown in percent."""
     from pushlab.trials.bench import BREAKDOWN
 
-    table = Table("strategy", "push [deg, kg m/s]", "recovered", "raw steps/s", "controlled steps/s",
-                  "ratio", *(f"{name} %" for name in BREAKDOWN))
+    table = Table("strategy", r"push \[deg, kg m/s]", "recovered", "raw steps/s", "controlled steps/s",
+                  "ratio", *(f"{name} %" for name in BREAKDOWN),
+                  caption="breakdown: share of the controlled trial's time (pushlab/trials/bench.py)")
     for r in rows:
         table.add_row(r["strategy"], f"{r['direction_deg']:g}, {r['impulse_kgms']:g}", str(r["recovered"]),
                       f"{r['raw_steps_per_s']:,.0f}", f"{r['controlled_steps_per_s']:,.0f}",
