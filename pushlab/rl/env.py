@@ -108,15 +108,15 @@ class PushRecoveryEnv(gym.Env):
 
     def _end_step(self, targets: np.ndarray) -> bool:
         """The second half: torques toward an action's ``targets``
-        (:func:`pushlab.control.offset_pd.offset_targets`), ``mj_step2``, sensed contacts;
-        True once the body has fallen."""
+        (:func:`pushlab.control.offset_pd.offset_targets`), ``mj_step2``; True once the body
+        has fallen. (Foot loads are not sensed: neither the torques nor the observation read
+        them, so ``state.foot_load_n`` stays None.)"""
         m, d, s, ix = self.model, self.data, self.state, self.ix
         d.ctrl[:] = target_torques(s, targets)
         mujoco.mj_step2(m, d)
-        geoms, _, force = Q.ground_contacts(d, ix)
-        s.sense_contacts(geoms, force)
+        sides = ix.geom_foot_side[Q.floor_contact_geoms(d, ix)].tolist()
         self.k += 1
-        fell = bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (ix.geom_foot_side[geoms] < 0).any())
+        fell = bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (sides and min(sides) < 0))
         self.fallen = self.fallen or fell
         return self.fallen
 
@@ -125,7 +125,6 @@ class PushRecoveryEnv(gym.Env):
         mujoco.mj_setState(self.model, self.data, settled_state(self.variant)[0], _STATE)
         mujoco.mj_forward(self.model, self.data)
         self.state.refresh()
-        self.state.foot_load_n = None
         self.push = self._draw_push(options)
         self.k, self.fallen = 0, False
         self.end_k = round((self.push.end_s + self.settle_s) / self.dt)
