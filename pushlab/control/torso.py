@@ -46,17 +46,30 @@ WAIST_YAW_SHARE = 1.0
 def rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0) -> np.ndarray:
     """Rotation vector taking the current orientation to heading ``yaw_rad``, no roll and
     a forward pitch of ``pitch_rad``."""
-    yaw_q = np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
-    pitch_q = np.array([np.cos(pitch_rad / 2), 0.0, np.sin(pitch_rad / 2), 0.0])
-    target = np.zeros(4)
-    mujoco.mju_mulQuat(target, yaw_q, pitch_q)
     inv = np.zeros(4)
     mujoco.mju_negQuat(inv, current_wxyz)
     diff = np.zeros(4)
-    mujoco.mju_mulQuat(diff, target, inv)
+    mujoco.mju_mulQuat(diff, _target_quat(yaw_rad, pitch_rad), inv)
     err = np.zeros(3)
     mujoco.mju_quat2Vel(err, diff, 1.0)
     return err
+
+
+_LAST_TARGET: list = [None, None]
+"""The last (yaw, pitch) asked of :func:`_target_quat` and its quaternion: a controller
+holds one heading and pitch over many steps."""
+
+
+def _target_quat(yaw_rad: float, pitch_rad: float) -> np.ndarray:
+    """The orientation at heading ``yaw_rad`` with forward pitch ``pitch_rad``, no roll."""
+    key = (yaw_rad, pitch_rad)
+    if _LAST_TARGET[0] != key:
+        yaw_q = np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
+        pitch_q = np.array([np.cos(pitch_rad / 2), 0.0, np.sin(pitch_rad / 2), 0.0])
+        target = np.zeros(4)
+        mujoco.mju_mulQuat(target, yaw_q, pitch_q)
+        _LAST_TARGET[:] = [key, target]
+    return _LAST_TARGET[1]
 
 
 def body_yaw(state: SimState, body: int) -> float:
@@ -132,8 +145,8 @@ def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, f
 def heading_tilt(state: SimState, body: int) -> tuple[float, float]:
     """A body's (pitch, roll) [rad] in its heading frame: the rotations about the heading
     frame's y (nose down positive) and x axes that tilt its z axis from vertical."""
-    frame = state.data.xmat[body].reshape(3, 3)
-    yaw = body_yaw(state, body)
-    c, s = np.cos(yaw), np.sin(yaw)
-    zx, zy, zz = c * frame[0, 2] + s * frame[1, 2], -s * frame[0, 2] + c * frame[1, 2], frame[2, 2]
+    frame = state.data.xmat[body].tolist()  # row-major 3x3, as floats
+    yaw = float(np.arctan2(frame[3], frame[0]))  # body_yaw
+    c, s = float(np.cos(yaw)), float(np.sin(yaw))
+    zx, zy, zz = c * frame[2] + s * frame[5], -s * frame[2] + c * frame[5], frame[8]
     return float(np.arctan2(zx, zz)), float(np.arctan2(-zy, zz))

@@ -21,7 +21,7 @@ from typing import Any
 from pushlab.engine.forkserver_preload import POOL_PARENT_ENV, die_with_parent_linux
 from pushlab.engine.logs import log_now, write_logs
 from pushlab.engine.ordered import map_in_order
-from pushlab.trials.run import TrialResult, error_record, run_trial
+from pushlab.trials.run import TrialResult, adopt_settled_states, error_record, run_trial, settled_state
 from pushlab.trials.spec import TrialSpec
 from pushlab.validate import InputError
 
@@ -138,15 +138,28 @@ class InlineExecutor(Executor):
         return future
 
 
-class LocalPool(ProcessPoolExecutor):
-    """A pool of ``workers`` processes started clean (MP_START_METHOD)."""
+def _start_worker(main_pid: int, states: dict) -> None:
+    """A worker's initializer: die with the campaign (:func:`die_with_parent`), then take
+    the parent's settled stances (:func:`pushlab.trials.run.adopt_settled_states`)."""
+    die_with_parent(main_pid)
+    adopt_settled_states(states)
 
-    def __init__(self, workers: int) -> None:
+
+class LocalPool(ProcessPoolExecutor):
+    """A pool of ``workers`` processes started clean (MP_START_METHOD), warm before their
+    first trial: the forkserver imports the trial stack once (every pool of this process
+    forks from it) and each worker adopts the settled stance of ``variants`` from this
+    process (:func:`pushlab.trials.run.adopt_settled_states`) instead of settling again."""
+
+    def __init__(self, workers: int, variants: tuple[str, ...] = ("nominal",)) -> None:
         pin_blas_threads()
         os.environ[POOL_PARENT_ENV] = str(os.getpid())
-        mp.set_forkserver_preload(list(FORKSERVER_PRELOAD))
-        super().__init__(workers, mp_context=mp.get_context(MP_START_METHOD),
-                         initializer=die_with_parent, initargs=(os.getpid(),))
+        context = mp.get_context(MP_START_METHOD)
+        if MP_START_METHOD == "forkserver":
+            context.set_forkserver_preload(list(FORKSERVER_PRELOAD))
+        states = {v: settled_state(v) for v in variants}
+        super().__init__(workers, mp_context=context, initializer=_start_worker,
+                         initargs=(os.getpid(), states))
         self.capacity = workers
 
 
@@ -193,10 +206,12 @@ def check_engine(engine: str, workers: int | None) -> None:
 
 
 def make_executor(engine: str = "local", workers: int | None = None,
-                  ray_address: str | None = None) -> Executor:
-    """An executor with a ``capacity`` (trials it runs at once) for :func:`run_one`."""
+                  ray_address: str | None = None,
+                  variants: tuple[str, ...] = ("nominal",)) -> Executor:
+    """An executor with a ``capacity`` (trials it runs at once) for :func:`run_one`; a
+    local pool's workers start with the settled stance of ``variants``."""
     check_engine(engine, workers)
     if engine == "ray":
         return RayExecutor(workers, ray_address)
     n = workers or os.cpu_count() or 1
-    return InlineExecutor() if n == 1 else LocalPool(n)
+    return InlineExecutor() if n == 1 else LocalPool(n, variants)

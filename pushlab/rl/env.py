@@ -33,7 +33,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from pushlab.control.offset_pd import OBS_DIM, observation, offset_torques
+from pushlab.control.offset_pd import OBS_DIM, observation, offset_targets, target_torques
 from pushlab.model.builder import load
 from pushlab.rl.reward import is_settled, reward_terms
 from pushlab.sim import queries as Q
@@ -108,24 +108,26 @@ class PushRecoveryEnv(gym.Env):
                         self.duration_s, float(rng.uniform(*self.push_start_range_s)))
 
     def _begin_step(self) -> None:
-        """The first half of a physics step: the push, ``mj_step1``, fresh state queries."""
-        apply_push(self.push, self.model, self.data, self.ix, self.k * self.dt, self.dt)
+        """The first half of a physics step: the push (until the step after it ends, which
+        clears it), ``mj_step1``, fresh state queries."""
+        t = self.k * self.dt
+        if t <= self.push.end_s + self.dt:
+            apply_push(self.push, self.model, self.data, self.ix, t, self.dt)
         mujoco.mj_step1(self.model, self.data)
         self.state.refresh()
 
-    def _end_step(self, action: np.ndarray, mode: str) -> bool:
-        """The second half: torques for ``action`` read in ``mode`` (:data:`ACTION_MODES`),
-        ``mj_step2``, sensed contacts; True once the body has fallen."""
+    def _end_step(self, command: np.ndarray, mode: str) -> bool:
+        """The second half: torques for ``command`` read in ``mode`` (:data:`ACTION_MODES`:
+        the torques themselves, or an action's PD targets,
+        :func:`pushlab.control.offset_pd.offset_targets`), ``mj_step2``; True once the body
+        has fallen. (Foot loads are not sensed: neither the torques nor the observation read
+        them, so ``state.foot_load_n`` stays None.)"""
         m, d, s, ix = self.model, self.data, self.state, self.ix
-        if mode == "torque":
-            d.ctrl[:] = action
-        else:
-            d.ctrl[:] = offset_torques(s, self.q_stance, action, self.action_scale_rad)
+        d.ctrl[:] = command if mode == "torque" else target_torques(s, command)
         mujoco.mj_step2(m, d)
-        geoms, _, force = Q.ground_contacts(d, ix)
-        s.sense_contacts(geoms, force)
+        sides = ix.geom_foot_side[Q.floor_contact_geoms(d, ix)].tolist()
         self.k += 1
-        fell = bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (ix.geom_foot_side[geoms] < 0).any())
+        fell = bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (sides and min(sides) < 0))
         self.fallen = self.fallen or fell
         return self.fallen
 
@@ -134,14 +136,13 @@ class PushRecoveryEnv(gym.Env):
         mujoco.mj_setState(self.model, self.data, settled_state(self.variant)[0], _STATE)
         mujoco.mj_forward(self.model, self.data)
         self.state.refresh()
-        self.state.foot_load_n = None
         self.push = self._draw_push(options)
         self.k, self.fallen = 0, False
         self.end_k = round((self.push.end_s + self.settle_s) / self.dt)
-        zero = np.zeros(len(self.q_stance))
+        stance = offset_targets(self.q_stance, np.zeros(len(self.q_stance)), self.action_scale_rad)
         self._begin_step()
         while self.k * self.dt + 0.5 * self.dt < self.push.end_s:
-            self._end_step(zero, "offset")  # the stance PD holds until the push ends
+            self._end_step(stance, "offset")  # the stance PD holds until the push ends
             self._begin_step()
         info = {"push_start_s": self.push.start_s, "push_direction_deg": self.push.direction_deg,
                 "push_impulse_kgms": self.push.impulse_kgms}
@@ -149,10 +150,12 @@ class PushRecoveryEnv(gym.Env):
 
     def step(self, action: np.ndarray):
         action = np.clip(np.asarray(action, dtype=float), self.action_space.low, self.action_space.high)
+        command = (action if self.action_mode == "torque"
+                   else offset_targets(self.q_stance, action, self.action_scale_rad))
         for i in range(self.substeps):
             if i:
                 self._begin_step()
-            if self._end_step(action, self.action_mode) or self.k >= self.end_k:
+            if self._end_step(command, self.action_mode) or self.k >= self.end_k:
                 break
         self._begin_step()
         fallen = self.fallen

@@ -1,9 +1,14 @@
-"""Controller overhead, measured as a ratio in one run (docs/design.md "How we test").
+"""Where a trial's time goes, measured as ratios in one run (docs/design.md "How we test").
 
-The same controlled pushed trial (the stance strategy by default) is stepped twice: once
-through the full trial loop (push, controller, recording), and once as raw ``mj_step``
-replaying that trial's recorded torques and push wrench from the same initial state, so
-the trajectory and the contacts are the same and only the controller's cost differs.
+:func:`bench` runs the same pushed trial of a strategy three ways, interleaved, best of
+``repeats`` each: the trial as every campaign runs it (the loop: push, strategy torques,
+recording; then its verdict: classification and trial record); raw ``mj_step`` replaying
+that trial's recorded torques and push wrench from the same initial state (the same
+trajectory and contacts, only the controller's cost gone); and the trial once more with
+the loop's sections clocked (:class:`pushlab.sim.clock.LoopClock`), whose shares of that
+run's time are the breakdown (the clock's own reads fall in ``other``). The ratio is
+controlled over raw steps per second. :func:`pushlab.rl.bench.bench_env` does the same
+for the gymnasium environment.
 """
 
 from __future__ import annotations
@@ -13,23 +18,44 @@ import time
 import mujoco
 import numpy as np
 
+from pushlab.control import contact_qp
 from pushlab.model.builder import load
+from pushlab.sim.clock import LoopClock
+from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
+from pushlab.sim.loop import STATE_SPEC
 from pushlab.sim.push import PushSpec
-from pushlab.trials.run import run_episode, settled_state
+from pushlab.trials.registry import STRATEGIES
+from pushlab.trials.run import run_episode, settled_state, verdict
 from pushlab.trials.spec import TrialSpec
 
-_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+BENCH_PUSHES: dict[str, tuple[float, float]] = {
+    "none": (0.0, 5.0),
+    "stance": (0.0, 5.0),
+    "ankle": (0.0, 20.0),
+    "hip": (0.0, 30.0),
+    "single-step": (0.0, 60.0),
+    "double-step": (0.0, 70.0),
+    "crossover": (-90.0, 64.0),
+    "mixed": (0.0, 60.0),
+    "mixed-oracle": (0.0, 60.0),
+    "ppo": (-90.0, 30.0),
+}
+"""(direction [deg], impulse [kg m/s]) of the push ``bench --all`` gives each strategy: one
+it recovers (``none``, which recovers nothing, falls under it and its trial stops early)."""
+BREAKDOWN = ("physics", "strategy", "contact_qp", "recording", "verdict", "other")
+"""The breakdown's parts: the loop's sections (``strategy`` without its contact QP; ``other``
+also holds the trial's setup: settled state copied in, strategy built, Episode frozen), the
+contact QP (:func:`pushlab.control.contact_qp.double_support_torques`) and the verdict."""
 
 
-def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[float, np.ndarray]:
-    """Raw ``mj_step`` over recorded controls; returns (seconds, qpos after the last step)."""
-    model, _ = load(spec.variant)
-    ix = ModelIndex.of(model)
+def replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, wrench: np.ndarray,
+           body: int) -> tuple[float, np.ndarray]:
+    """Raw ``mj_step`` over recorded controls and thorax wrenches from ``initial``;
+    (seconds, qpos after the last step)."""
     data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, settled_state(spec.variant)[0], _STATE)
+    mujoco.mj_setState(model, data, initial, STATE_SPEC)
     mujoco.mj_forward(model, data)
-    body = ix.thorax_body
     t0 = time.perf_counter()
     for k in range(len(ctrl)):
         data.ctrl[:] = ctrl[k]
@@ -38,29 +64,70 @@ def _replay(spec: TrialSpec, ctrl: np.ndarray, wrench: np.ndarray) -> tuple[floa
     return time.perf_counter() - t0, data.qpos.copy()
 
 
-def bench(repeats: int = 3, impulse_kgms: float = 5.0, strategy: str = "stance") -> dict:
-    """Steps per second of controlled vs raw stepping, best of ``repeats`` each, for a
-    forward push of ``impulse_kgms`` under ``strategy``.
+def _timed_trial(spec: TrialSpec, clock: LoopClock | None = None) -> tuple[Episode, bool, float, float]:
+    """A trial as a campaign runs it: (its Episode, recovered, seconds in all, seconds of
+    the verdict)."""
+    t0 = time.perf_counter()
+    episode, strategy = run_episode(spec, clock=clock)
+    t1 = time.perf_counter()
+    outcome, _ = verdict(spec, episode, strategy)
+    t2 = time.perf_counter()
+    return episode, outcome.recovered, t2 - t0, t2 - t1
+
+
+def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "stance",
+          direction_deg: float | None = None) -> dict:
+    """Steps per second of the controlled trial and of its raw replay, best of ``repeats``
+    each, their ratio, and the breakdown of the controlled trial's time (module doc);
+    the push defaults to :data:`BENCH_PUSHES`' for ``strategy`` (forward 5 kg m/s for one
+    not listed).
 
     ``replay_max_qpos_error`` checks that the replay followed the controlled trajectory:
     the raw run over all but the last recorded step must land on the last recorded qpos.
     """
-    spec = TrialSpec(strategy, PushSpec(0.0, impulse_kgms / 0.2))
+    default_dir, default_impulse = BENCH_PUSHES.get(strategy, (0.0, 5.0))
+    direction = default_dir if direction_deg is None else direction_deg
+    impulse = default_impulse if impulse_kgms is None else impulse_kgms
+    spec = TrialSpec(strategy, PushSpec(direction, impulse / 0.2))
     settled_state(spec.variant)
+    model, _ = load(spec.variant)
+    body = ModelIndex.of(model).thorax_body
+    _timed_trial(spec)  # warm: strategy artefacts, caches
     controlled, raw = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        ep, _ = run_episode(spec)
-        controlled.append(time.perf_counter() - t0)
-        dt_raw, qpos_end = _replay(spec, ep.ctrl[:-1], ep.push_wrench[:-1])
-        raw.append(dt_raw * ep.n_steps / (ep.n_steps - 1))
-    ctrl_sps, raw_sps = ep.n_steps / min(controlled), ep.n_steps / min(raw)
+        episode, recovered, seconds, _ = _timed_trial(spec)
+        controlled.append(seconds)
+        dt_raw, qpos_end = replay(model, episode.initial_state, episode.ctrl[:-1],
+                                   episode.push_wrench[:-1], body)
+        raw.append(dt_raw * episode.n_steps / (episode.n_steps - 1))
+    clock = LoopClock()
+    qp_before = contact_qp.TALLY.seconds
+    _, _, clocked_s, verdict_s = _timed_trial(spec, clock)
+    qp_s = contact_qp.TALLY.seconds - qp_before
+    parts = {**clock.seconds, "verdict": verdict_s, "contact_qp": qp_s}
+    parts["strategy"] -= qp_s
+    parts["other"] += clocked_s - verdict_s - sum(clock.seconds.values())
+    n = episode.n_steps
+    ctrl_sps, raw_sps = n / min(controlled), n / min(raw)
     return {
         "strategy": strategy,
-        "impulse_kgms": impulse_kgms,
-        "steps": ep.n_steps,
+        "direction_deg": direction,
+        "impulse_kgms": impulse,
+        "recovered": recovered,
+        "steps": n,
         "raw_steps_per_s": round(raw_sps, 1),
         "controlled_steps_per_s": round(ctrl_sps, 1),
         "ratio": round(ctrl_sps / raw_sps, 3),
-        "replay_max_qpos_error": float(np.abs(qpos_end - ep.qpos[-1]).max()),
+        "breakdown": {name: round(parts[name] / clocked_s, 3) for name in BREAKDOWN},
+        "replay_max_qpos_error": float(np.abs(qpos_end - episode.qpos[-1]).max()),
     }
+
+
+def bench_all(repeats: int = 3, progress=None) -> list[dict]:
+    """:func:`bench` of every registered strategy on its :data:`BENCH_PUSHES` push."""
+    rows = []
+    for name in STRATEGIES:
+        rows.append(bench(repeats, strategy=name))
+        if progress is not None:
+            progress(name)
+    return rows

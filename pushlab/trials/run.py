@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import mujoco
 import numpy as np
@@ -19,6 +18,7 @@ import numpy as np
 import pushlab
 from pushlab.control.ankle import AnkleStrategy
 from pushlab.model.builder import load
+from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.loop import STATE_SPEC, simulate
@@ -47,13 +47,25 @@ def stance_pose(variant: str) -> np.ndarray:
     return qpos[ModelIndex.of(model).qpos_adr].copy()
 
 
-@lru_cache(maxsize=16)
+_SETTLED: dict[str, tuple[np.ndarray, float]] = {}
+"""The settled states this process has computed or adopted, by variant."""
+
+
 def settled_state(variant: str) -> tuple[np.ndarray, float]:
     """The variant's quiescent state (:func:`pushlab.sim.settle.settle`, held by the ankle
     strategy, whose CoM damping, Eq. 1 aimed at the keyframe's CoM, removes the residual
-    sway) and its pelvis z [m]."""
-    model, qpos = load(variant)
-    return settle(model, qpos, AnkleStrategy(stance_pose(variant)))
+    sway) and its pelvis z [m]; computed once per process (or adopted)."""
+    if variant not in _SETTLED:
+        model, qpos = load(variant)
+        _SETTLED[variant] = settle(model, qpos, AnkleStrategy(stance_pose(variant)))
+    return _SETTLED[variant]
+
+
+def adopt_settled_states(states: dict[str, tuple[np.ndarray, float]]) -> None:
+    """Take the settled states another process on this machine computed (a worker pool's
+    parent, :class:`pushlab.engine.executor.LocalPool`): the same code on the same machine
+    gives the same bits, so a worker need not settle each variant again."""
+    _SETTLED.update(states)
 
 
 def settled_data(variant: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -72,9 +84,11 @@ def _perturb(spec: TrialSpec, data: mujoco.MjData, ix: ModelIndex) -> None:
         data.qpos[ix.qpos_adr] += rng.normal(0.0, spec.init_noise_rad, len(ix.qpos_adr))
 
 
-def run_episode(spec: TrialSpec, strategy: Strategy | None = None) -> tuple[Episode, Strategy]:
+def run_episode(spec: TrialSpec, strategy: Strategy | None = None,
+                clock: LoopClock | None = None) -> tuple[Episode, Strategy]:
     """Simulate one trial; its Episode and the strategy that ran it (by default the one the
-    spec names; a given ``strategy`` object runs instead, for strategies not registered)."""
+    spec names; a given ``strategy`` object runs instead, for strategies not registered).
+    ``clock``: the loop's sections timed (:mod:`pushlab.trials.bench`)."""
     model, data = settled_data(spec.variant)
     _perturb(spec, data, ModelIndex.of(model))
     mujoco.mj_forward(model, data)
@@ -83,7 +97,7 @@ def run_episode(spec: TrialSpec, strategy: Strategy | None = None) -> tuple[Epis
     if hasattr(strategy, "observe_push"):  # oracle strategies only (pushlab.control.mixed)
         strategy.observe_push(spec.push)
     episode = simulate(model, data, strategy, spec.push, spec.reaction_s, spec.end_s,
-                       settled_state(spec.variant)[1], spec.to_dict())
+                       settled_state(spec.variant)[1], spec.to_dict(), clock)
     return episode, strategy
 
 
@@ -165,11 +179,16 @@ def _record(spec: TrialSpec, mass_kg: float | None, **measured: object) -> dict:
     }
 
 
+def verdict(spec: TrialSpec, episode: Episode, strategy: Strategy) -> tuple[Outcome, dict]:
+    """The outcome of a simulated trial and its record."""
+    outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
+    return outcome, trial_record(spec, episode, outcome, getattr(strategy, "picked", None))
+
+
 def run_trial(spec: TrialSpec) -> TrialResult:
     """Simulate, classify and summarise one trial."""
     episode, strategy = run_episode(spec)
-    outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
-    record = trial_record(spec, episode, outcome, getattr(strategy, "picked", None))
+    outcome, record = verdict(spec, episode, strategy)
     return TrialResult(spec, episode, outcome, record, strategy.in_place, strategy.required_steps)
 
 
