@@ -146,6 +146,7 @@ def test_tables_fit_100_columns_without_cutting_names() -> None:
     assert "…" not in out.stdout
     assert max(len(line) for line in out.stdout.splitlines()) <= 100
     assert all(name in out.stdout for name in JOINT_NAMES)
+    assert "range [deg]" in out.stdout and "mass [kg]" in out.stdout  # units not read as markup
 
 
 def test_a_command_that_exits_nonzero_keeps_its_code(monkeypatch) -> None:

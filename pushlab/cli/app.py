@@ -99,8 +99,10 @@ def policy_options(strategies: list[str], policy: str | None) -> dict[str, dict]
 
 
 def print_table(table: Table) -> None:
-    """Print a table on stdout, at least TABLE_WIDTH columns wide."""
-    Console(width=max(TABLE_WIDTH, shutil.get_terminal_size((TABLE_WIDTH, 24)).columns)).print(table)
+    """Print a table on stdout, at least TABLE_WIDTH columns wide, its text as given (no
+    rich markup: a unit such as ``[deg]`` in a header would read as a style tag and vanish)."""
+    width = max(TABLE_WIDTH, shutil.get_terminal_size((TABLE_WIDTH, 24)).columns)
+    Console(width=width, markup=False).print(table)
 
 
 def emit_json(obj: object) -> None:

@@ -151,11 +151,11 @@ def model(
         table.add_row(j["name"], j["body"], str(tuple(int(a) for a in j["axis"])),
                       f"{j['range_deg'][0]:g} .. {j['range_deg'][1]:g}", f"{j['torque_limit_nm']:g}",
                       f"{j['kp_nm_per_rad']:g}", f"{j['kd_nms_per_rad']:g}")
-    out.print(table)
+    print_table(table)
     masses = Table("body", "mass [kg]")
     for name, mass in s["bodies"].items():
         masses.add_row(name, f"{mass:.3f}")
-    out.print(masses)
+    print_table(masses)
 
 
 def _parse_steps(text: str) -> int | None:

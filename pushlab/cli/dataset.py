@@ -8,10 +8,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
-from pushlab.cli.app import BadInput, app, emit_json, err, output_path
+from pushlab.cli.app import BadInput, app, emit_json, err, output_path, print_table
 
 dataset_app = typer.Typer(no_args_is_help=True, rich_markup_mode="markdown",
                           help="Datasets for learning: campaigns as LeRobot v3.0 or Minari episodes.")
@@ -99,7 +98,7 @@ def info(
     table = Table("field", "dtype", "shape", "unit", "meaning", title="fields per frame")
     for f in summary["features"]:
         table.add_row(f["name"], f["dtype"], str(f["shape"]), f["unit"], f["description"])
-    Console().print(table)
+    print_table(table)
 
 
 @dataset_app.command("bench")
