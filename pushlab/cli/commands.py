@@ -146,7 +146,8 @@ def model(
     out.print(f"total mass {s['total_mass_kg']:.2f} kg, height {s['height_m']:.3f} m, "
               f"{s['internal_dof']} internal DoF (nq={s['nq']}, nv={s['nv']}, nu={s['nu']}), "
               f"timestep {s['timestep_s'] * 1e3:g} ms")
-    table = Table("joint", "body", "axis", "range [deg]", "torque limit [N m]", "kp", "kd")
+    table = Table("joint", "body", "axis", "range [deg]", "τ max [N m]", "kp", "kd",
+                  caption="PD gains: kp [N m/rad], kd [N m s/rad]")
     for j in s["joints"]:
         table.add_row(j["name"], j["body"], str(tuple(int(a) for a in j["axis"])),
                       f"{j['range_deg'][0]:g} .. {j['range_deg'][1]:g}", f"{j['torque_limit_nm']:g}",
