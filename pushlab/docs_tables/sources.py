@@ -66,6 +66,8 @@ MEASUREMENTS: dict[str, Measurement] = {
     "limits": Measurement(("limits", "--json")),
     "sagittal_bound": Measurement(("sagittal-bound", "--json")),
     "model": Measurement(("model", "--json")),
+    "bench": Measurement(("bench", "--all", "--json")),
+    "bench_env": Measurement(("bench", "--env", "--json")),
 }
 """The measurements behind the docs' tables, by results file name (``docs/results/NAME.json``)."""
 

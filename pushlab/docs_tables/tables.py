@@ -413,7 +413,23 @@ def _config_value(rel: str, key: str) -> Callable[[Sources], str]:
     return value
 
 
+def bench(src: Sources) -> str:
+    """``pushlab bench --all``: per strategy the controlled/raw ratio and where the time goes."""
+    parts = ("physics", "strategy", "contact_qp", "recording")
+    rows = [[f"`{r['strategy']}`", f"{_deg(r['direction_deg'])}, {_num(r['impulse_kgms'])}",
+             f"{r['ratio']:.3f}", *[f"{100 * r['breakdown'][p]:.0f}" for p in parts]]
+            for r in src.output("bench")]
+    env = src.output("bench_env")
+    return table(["strategy", "push [°, kg m/s]", "ratio [-]", "physics [%]", "control [%]",
+                  "QP [%]", "record [%]"], rows, [False, False, *[True] * 5]) + caption(
+        "ratio: controlled steps/s over raw mj_step of the same trial's torques, in one run; the "
+        "parts are shares of the controlled time (control: the strategy but its contact QP). "
+        f"The environment: {env['env_steps_per_s']:.0f} "
+        f"env steps/s, physics ratio {env['ratio']:.3f}. " + _made_with(src, "bench", "bench_env").strip())
+
+
 TABLES: dict[str, Callable[[Sources], str]] = {f.__name__: f for f in (
+    bench,
     table1, table1_paper, table1_bounds, compare_maxpush, compare, in_place, limits, sagittal_bound, domains,
     single_step_samples, double_step_samples, robustness, robustness_crossover, verify_mixed,
     paper_parameters, verdict, strategies, model_summary, model_joints, model_bodies, variants, ppo_policy)}
