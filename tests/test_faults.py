@@ -22,8 +22,10 @@ from pushlab.campaign.run import CampaignInterruptedError, run_campaign
 from pushlab.campaign.store import Store
 from pushlab.trials.run import run_trial
 
-CONFIG = {"name": "faults", "strategies": ["stance"], "settle_s": 0.1, "duration_s": 0.05,
-          "pushes": [{"directions_deg": [0, 90], "impulses_kgms": [5, 10]}]}
+CONFIG = {"name": "faults", "strategies": ["stance"], "settle_s": 2.0, "duration_s": 0.05,
+          "pushes": [{"directions_deg": [0, 90, 180, -90], "impulses_kgms": [5, 10]}]}
+"""Eight trials of about 2 s each: long enough that warm workers (which start with the
+settled stance and the trial code imported) are still busy when a test kills one."""
 
 
 def _config(path: Path, config: dict) -> Path:
@@ -156,8 +158,7 @@ def test_a_killed_worker_and_a_killed_campaign_lose_nothing_and_leave_nothing(tm
     proc = _start(cfg, out)
     try:
         assert _wait(lambda: len(_workers(proc.pid)) == 2, 120), _session(proc.pid)
-        time.sleep(1.0)  # each worker is in its first trial (loading and settling the model)
-        os.kill(_workers(proc.pid)[0], signal.SIGKILL)
+        os.kill(_workers(proc.pid)[0], signal.SIGKILL)  # in its first trial, or starting it
         _, stderr = proc.communicate(timeout=120)
     finally:
         for pid, _ in _session(proc.pid):

@@ -26,8 +26,8 @@ class _TapedEnv(PushRecoveryEnv):
         self.ctrl: list[np.ndarray] = []
         self.wrench: list[np.ndarray] = []
 
-    def _end_step(self, targets: np.ndarray) -> bool:
-        fallen = super()._end_step(targets)
+    def _end_step(self, command: np.ndarray, mode: str) -> bool:
+        fallen = super()._end_step(command, mode)
         self.ctrl.append(self.data.ctrl.copy())
         self.wrench.append(self.data.xfrc_applied[self.ix.thorax_body].copy())
         return fallen
