@@ -95,6 +95,9 @@ def test_malformed_config_exits_2_naming_key_and_value_and_writes_nothing(
                                  "fy_n": {"start": 0, "stop": 1, "step": 1}}}]},
      "pushes[0].force_grid.fx_n.step"),
     ({"pushes": [{"directions_deg": [0]}]}, "impulses_kgms"),
+    ({"also_push": [{"start_s": -1, "direction_deg": 90, "impulse_kgms": 30}]}, "also_push[0].start_s"),
+    ({"also_push": [{"start_s": 1, "direction_deg": 90}]}, "also_push[0]"),
+    ({"also_push": {"start_s": 1}}, "also_push"),
 ])
 def test_config_errors_name_the_key(change: dict, named: str) -> None:
     with pytest.raises(CampaignError, match=named.replace("[", r"\[").replace("]", r"\]")):

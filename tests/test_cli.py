@@ -47,6 +47,9 @@ def test_unrecovered_trial_still_exits_zero() -> None:
     (["bench", "--impulse", "-1"], "-1"),
     (["bench", "--repeats", "0"], "0"),
     (["bench", "--direction", "inf"], "inf"),
+    (["trial", "--impulse", "5", "--also-push", "1,2"], "1,2"),
+    (["trial", "--impulse", "5", "--also-push", "-1,90,30"], "-1"),
+    (["trial", "--impulse", "5", "--also-push", "1,90,-30"], "-30"),
 ])
 def test_bad_input_exits_2_with_one_line_naming_the_value(args: list[str], named: str) -> None:
     out = _run(*args)

@@ -20,6 +20,10 @@ Schema (every key but ``name``, ``strategies`` and ``pushes`` has a default)::
           grid_kgms: 5.0            #   grid step of the robust check (default 5.0)
           start_kgms: 10.0          #   first impulse tried (default 10.0)
           max_kgms: 400.0           #   largest impulse tried (default 400.0)
+    also_push:                      # later pushes in every trial (default none), e.g.
+      - start_s: 1.0                #   during the gait (paper IV-C): start [s] (from the
+        direction_deg: 90           #   first push's 0.2 s to 60 s after it), direction
+        impulse_kgms: 30            #   [deg], impulse [kg m/s]; duration and kind as below
     duration_s: 0.2                 # push duration [s]; force = impulse / duration;
                                     # from one physics step to settle_s
     push_kind: force                # force (chest pulse) or kick (ΔV = ΔP / M)
@@ -47,10 +51,12 @@ from typing import Any
 
 from pushlab.model.params import VARIANTS
 from pushlab.search import bounds
+from pushlab.sim.push import PushSpec
 from pushlab.trials.registry import STRATEGIES
 from pushlab.validate import (
     Axis,
     InputError,
+    angle,
     angles,
     choice,
     fail,
@@ -66,6 +72,8 @@ from pushlab.validate import (
 LOGGING_POLICIES = ("none", "failures", "boundary", "all")
 PUSH_KINDS = ("force", "kick")
 _GRID_MAX_POINTS = 100_000
+FIRST_PUSH_START_S = PushSpec(0.0, 0.0).start_s
+"""A campaign's first push starts here [s]; a later one may not start before."""
 
 
 class CampaignError(InputError):
@@ -103,6 +111,15 @@ PushEntry = CrossPushes | ForceGrid | MaxPush
 
 
 @dataclass(frozen=True)
+class LaterPush:
+    """A push every trial of the campaign also gets, after its first."""
+
+    start_s: float
+    direction_deg: float
+    impulse_kgms: float
+
+
+@dataclass(frozen=True)
 class CampaignConfig:
     """A validated campaign; :meth:`to_dict` is the resolved YAML written to the out dir."""
 
@@ -110,6 +127,7 @@ class CampaignConfig:
     strategies: list[str]
     pushes: list[PushEntry]
     variants: list[str] = field(default_factory=lambda: ["nominal"])
+    also_push: list[LaterPush] = field(default_factory=list)
     duration_s: float = 0.2
     push_kind: str = "force"
     settle_s: float = 5.0
@@ -120,10 +138,14 @@ class CampaignConfig:
     """Per strategy name, its options (from an entry ``{name: ppo, policy: PATH}``)."""
 
     def to_dict(self) -> dict:
+        """The resolved config; ``also_push`` only when there is one, so a campaign from
+        before it existed resumes (its saved config is compared key by key)."""
         out = asdict(self)
         out.pop("strategy_options")
         out["strategies"] = [{"name": n, **self.strategy_options[n]} if n in self.strategy_options
                              else n for n in self.strategies]
+        if not self.also_push:
+            del out["also_push"]
         out["pushes"] = [{_ENTRY_KEY[type(e)]: asdict(e)} if not isinstance(e, CrossPushes)
                          else asdict(e) for e in self.pushes]
         return out
@@ -176,6 +198,17 @@ def _entry(key: str, value: Any, ceiling: float, duration_s: float) -> PushEntry
                        _impulses(f"{key}.impulses_kgms", raw["impulses_kgms"], ceiling))
 
 
+def _later(key: str, value: Any, ceiling: float) -> LaterPush:
+    """A later push: its start from the first push's to MAX_SETTLE_S after it, any finite
+    direction (normalised), its impulse at most ``ceiling`` as the first's."""
+    known = [f.name for f in fields(LaterPush)]
+    raw = mapping(key, value, known, known)
+    return LaterPush(number(f"{key}.start_s", raw["start_s"], FIRST_PUSH_START_S,
+                            maximum=FIRST_PUSH_START_S + bounds.MAX_SETTLE_S),
+                     angle(f"{key}.direction_deg", raw["direction_deg"]),
+                     number(f"{key}.impulse_kgms", raw["impulse_kgms"], 0.0, maximum=ceiling))
+
+
 def parse_config(raw: Any) -> CampaignConfig:
     """Validate a parsed YAML document; raises :class:`CampaignError` naming key and value."""
     try:
@@ -206,6 +239,7 @@ def _parse_config(raw: Any) -> CampaignConfig:
         pushes=[_entry(f"pushes[{i}]", e, ceiling, duration_s)
                 for i, e in enumerate(nonempty_list("pushes", raw["pushes"]))],
         variants=variants,
+        also_push=[_later(f"also_push[{i}]", e, ceiling) for i, e in enumerate(_list("also_push", raw))],
         duration_s=duration_s,
         push_kind=choice("push_kind", raw.get("push_kind", "force"), PUSH_KINDS),
         settle_s=settle_s,
@@ -246,6 +280,12 @@ def _strategies(value: Any) -> tuple[list[str], dict[str, dict]]:
             raise fail(key, f"{name!r} appears twice")
         out.append(name)
     return out, options
+def _list(key: str, raw: dict) -> list:
+    """An optional list (absent: empty)."""
+    value = raw.get(key, [])
+    if not isinstance(value, list):
+        raise fail(key, f"must be a list, got {value!r}")
+    return value
 
 
 def read_yaml(path: str | Path, what: str = "config") -> Any:

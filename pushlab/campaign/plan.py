@@ -55,9 +55,11 @@ def trial_spec(config: CampaignConfig, variant: str, strategy: str, seed: int,
                direction_deg: float, force_n: float) -> TrialSpec:
     """The campaign's trial of one push."""
     push = PushSpec(direction_deg, force_n, config.duration_s, kind=config.push_kind)
+    later = tuple(PushSpec(p.direction_deg, p.impulse_kgms / config.duration_s, config.duration_s,
+                           p.start_s, config.push_kind) for p in config.also_push)
     return TrialSpec(strategy, push, variant=variant, seed=seed, settle_s=config.settle_s,
                      init_noise_rad=config.init_noise_rad,
-                     options=config.strategy_options.get(strategy, {}))
+                     options=config.strategy_options.get(strategy, {}), also_push=later)
 
 
 def _pushes(entry: CrossPushes | ForceGrid, duration_s: float) -> Iterator[tuple[float, float]]:

@@ -108,13 +108,15 @@ def spec_from_dict(raw: dict) -> TrialSpec:
 
 def frame(records: Sequence[dict], entries: Sequence[int]) -> pd.DataFrame:
     """One row per trial: the record's fields as columns, ``com_vel_at_push_end_mps`` split
-    into ``_x_mps``/``_y_mps``, ``touchdowns`` as JSON text, plus the push ``entry`` index."""
+    into ``_x_mps``/``_y_mps``, ``touchdowns`` and ``pushes`` as JSON text, plus the push
+    ``entry`` index."""
     rows = []
     for rec, entry in zip(records, entries, strict=True):
         row = dict(rec)
         vx, vy = row.pop("com_vel_at_push_end_mps")
         row["com_vel_at_push_end_x_mps"], row["com_vel_at_push_end_y_mps"] = vx, vy
         row["touchdowns"] = json.dumps(row["touchdowns"])
+        row["pushes"] = json.dumps(row.get("pushes", []))
         row.setdefault("error", None)
         row["entry"] = entry
         rows.append(row)

@@ -12,7 +12,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -38,13 +38,35 @@ from pushlab.cli.app import (
 from pushlab.cli.outputs import OVERWRITE_HELP, check_output
 from pushlab.validate import number
 
+if TYPE_CHECKING:
+    from pushlab.sim.push import PushSpec
+
 
 def _record_table(record: dict) -> Table:
     table = Table(title=f"trial {record['trial_id']}", show_header=False)
     for key, value in record.items():
-        if key != "touchdowns":
+        if key not in ("touchdowns", "pushes"):
             table.add_row(key, str(value))
     return table
+
+
+def _later_push(text: str, first: PushSpec, variant: str) -> PushSpec:
+    """``--also-push T,DIR,IMPULSE`` as a push of the first's duration and kind, starting
+    at T [s] (from the first push's start to MAX_SETTLE_S after it), its direction and
+    impulse bounded as --direction's and --impulse's."""
+    from pushlab.search import bounds
+    from pushlab.sim.push import PushSpec
+    from pushlab.validate import angle
+
+    parts = text.split(",")
+    try:
+        start_s, direction_deg, impulse_kgms = (float(p) for p in parts)
+    except ValueError:
+        raise BadInput(f"--also-push: expected T,DIR,IMPULSE (three numbers), got {text!r}") from None
+    start_s = number("--also-push start", start_s, first.start_s, maximum=first.start_s + bounds.MAX_SETTLE_S)
+    direction_deg = angle("--also-push direction", direction_deg)
+    impulse_kgms = bounds.impulse("--also-push impulse", impulse_kgms, variant)
+    return PushSpec(direction_deg, impulse_kgms / first.duration_s, first.duration_s, start_s, first.kind)
 
 
 @app.command()
@@ -68,6 +90,10 @@ def trial(
     seed: Annotated[int, typer.Option(min=0, help="Seed of the initial-state perturbation (>= 0).")] = 0,
     noise: Annotated[float, typer.Option(
         help="Std of the initial joint perturbation [rad], from 0 to π.")] = 0.0,
+    also_push: Annotated[list[str] | None, typer.Option(
+        "--also-push", metavar="T,DIR,IMPULSE",
+        help="A later push (repeatable): start [s], direction [deg], impulse [kg m/s]; "
+             "same duration and kind as the first.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the trial record as JSON.")] = False,
     mcap: Annotated[Path | None, typer.Option(callback=output_path,
                                               help="Write the trial to this MCAP file.")] = None,
@@ -105,8 +131,10 @@ def trial(
         if path is not None:
             check_output(option, path, file_kind, overwrite)
     options = policy_options([strategy], policy).get(strategy, {})
-    spec = TrialSpec(strategy, PushSpec(direction, force_n, duration_s, kind=kind), variant=variant,
-                     seed=seed, settle_s=settle_s, init_noise_rad=noise_rad, options=options)
+    first = PushSpec(direction, force_n, duration_s, kind=kind)
+    later = tuple(_later_push(text, first, variant) for text in also_push or [])
+    spec = TrialSpec(strategy, first, variant=variant, seed=seed, settle_s=settle_s,
+                     init_noise_rad=noise_rad, options=options, also_push=later)
     with err.status(f"simulating {strategy} push {spec.push.impulse_kgms:g} kg m/s at {direction:g}°"):
         result = run_trial(spec)
     if mcap is not None:

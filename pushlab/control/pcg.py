@@ -2,7 +2,11 @@
 
 A PCG is data: each state names a pose (joint targets) and the condition that ends it,
 either time-based (``time_s``) or sensor-based (``swing_contact``: the swing foot touches
-the ground; ``com_speed_below_mps``: the CoM has slowed down). Poses are written for the
+the ground; ``com_speed_below_mps``: the CoM has slowed down). A state marked ``mirror``
+hands the roles over when it ends: its ``next`` state is taken with the legs swapped
+(the swing leg becomes the stance leg), so a cyclic graph of one swing walks (IV-A: "P_2
+will transition to P_3 (the symmetric counterpart of P_1) after the swing foot contacts
+the ground"). Poses are written for the
 roles ``swing_*`` / ``stance_*`` (e.g. ``swing_hip_flex``) and bound to the left or right
 leg when the stepping leg is chosen; other joints keep the quiescent stance targets.
 Graphs live in ``configs/pcg/*.yaml``.
@@ -28,6 +32,8 @@ class PcgState:
     pose: dict[str, float]
     until: dict[str, float | bool]
     next: str | None = None
+    mirror: bool = False
+    """Leaving this state swaps the swing and stance roles (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -55,7 +61,7 @@ class PoseControlGraph:
             name = raw.get("name")
             if not name:
                 raise ValueError(f"PCG {data.get('name')!r}: a state has no name")
-            unknown = set(raw) - {"name", "pose", "until", "next"}
+            unknown = set(raw) - {"name", "pose", "until", "next", "mirror"}
             if unknown:
                 raise ValueError(f"PCG state {name!r}: unknown keys {sorted(unknown)}")
             until = dict(raw.get("until", {}))
@@ -65,7 +71,10 @@ class PoseControlGraph:
             pose = {k: float(v) for k, v in raw.get("pose", {}).items()}
             for joint in pose:
                 _role_joint(joint)
-            states[name] = PcgState(name, pose, until, raw.get("next"))
+            mirror = raw.get("mirror", False)
+            if not isinstance(mirror, bool):
+                raise ValueError(f"PCG state {name!r}: 'mirror' must be true or false, got {mirror!r}")
+            states[name] = PcgState(name, pose, until, raw.get("next"), mirror)
         if not states:
             raise ValueError(f"PCG {data.get('name')!r} has no states")
         for st in states.values():
@@ -115,6 +124,8 @@ class PcgRunner:
     current: str | None = None
     entered_s: float = 0.0
     history: list[tuple[float, str]] = field(default_factory=list)
+    mirrors: int = 0
+    """How many ``mirror`` states have ended: odd means the roles are swapped."""
 
     def start(self, time_s: float) -> None:
         self.current, self.entered_s = self.graph.start, time_s
@@ -135,6 +146,7 @@ class PcgRunner:
         sensors = Sensors(time_s - self.entered_s, swing_contact, com_speed_mps)
         if not _fires(st.until, sensors):
             return False
+        self.mirrors += st.mirror
         self.current, self.entered_s = st.next, time_s
         self.history.append((time_s, self.current or "end"))
         return True

@@ -196,6 +196,10 @@ class SteppingStrategy(StanceController):
         self.airborne = False
         self.yaw = 0.0
         self.pelvis_pitch = 0.0
+        self.swing_tilt = np.zeros(2)
+        """(pitch, roll) [rad] added to the swing phase's pelvis hold (the quiescent pitch,
+        level roll), which the stance hip realises: the multi-step controller's per-step
+        regulation moves it (:mod:`pushlab.control.multi_step`)."""
         self._gain_joints = np.zeros(0, dtype=int)
 
     # -- phase bookkeeping ----------------------------------------------------------------
@@ -397,11 +401,12 @@ class SteppingStrategy(StanceController):
                             - ix.kd[hip] * state.qdot[hip])
             tau[self._gain_joints] = np.clip(tau[self._gain_joints], -SWING_TORQUE_NM, SWING_TORQUE_NM)
             tau = _hold_foot_flat(state, tau, stance)
+            pitch, roll = self.pelvis_pitch + self.swing_tilt[0], float(self.swing_tilt[1])
             if self.steps_done == 0:
-                return stance_hip_torques(state, tau, stance, self.yaw, self.pelvis_pitch)
+                return stance_hip_torques(state, tau, stance, self.yaw, pitch, roll)
             shares = (1.0, 0.0) if stance == "left" else (0.0, 1.0)
-            return support_hip_torques(state, tau, shares, self.yaw, self.pelvis_pitch,
-                                       DOUBLE_SUPPORT_KP, yaw_cap_nm=trailing.STANCE_YAW_NM)
+            return support_hip_torques(state, tau, shares, self.yaw, pitch, DOUBLE_SUPPORT_KP,
+                                       yaw_cap_nm=trailing.STANCE_YAW_NM, roll_rad=roll)
         mass = ix.total_mass_kg
         damping = DAMPING_NSPM_PER_KG
         if self.catching and self.steps_done > 1:

@@ -43,13 +43,20 @@ WAIST_YAW_SHARE = 1.0
 """Share of the pelvis yaw demand beyond the hips' cap that the waist rotation takes."""
 
 
-def rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0) -> np.ndarray:
-    """Rotation vector taking the current orientation to heading ``yaw_rad``, no roll and
-    a forward pitch of ``pitch_rad``."""
+def rotation_error(current_wxyz: np.ndarray, yaw_rad: float, pitch_rad: float = 0.0,
+                   roll_rad: float = 0.0) -> np.ndarray:
+    """Rotation vector taking the current orientation to heading ``yaw_rad``, a forward
+    pitch of ``pitch_rad`` and a roll of ``roll_rad`` about the pitched x axis (the
+    senses of :func:`heading_tilt`; level by default)."""
+    target = _target_quat(yaw_rad, pitch_rad)
+    if roll_rad:
+        rolled = np.zeros(4)
+        mujoco.mju_mulQuat(rolled, target, np.array([np.cos(roll_rad / 2), np.sin(roll_rad / 2), 0.0, 0.0]))
+        target = rolled
     inv = np.zeros(4)
     mujoco.mju_negQuat(inv, current_wxyz)
     diff = np.zeros(4)
-    mujoco.mju_mulQuat(diff, _target_quat(yaw_rad, pitch_rad), inv)
+    mujoco.mju_mulQuat(diff, target, inv)
     err = np.zeros(3)
     mujoco.mju_quat2Vel(err, diff, 1.0)
     return err
@@ -84,28 +91,30 @@ def pelvis_yaw(state: SimState) -> float:
 
 
 def stance_hip_torques(state: SimState, tau: np.ndarray, stance: str, yaw_rad: float,
-                       pitch_rad: float = 0.0) -> np.ndarray:
-    """Replace the stance hip's entries of ``tau`` so the pelvis is held level in roll at
-    heading ``yaw_rad`` and pitch ``pitch_rad`` (e.g. the quiescent stance's pitch)."""
+                       pitch_rad: float = 0.0, roll_rad: float = 0.0) -> np.ndarray:
+    """Replace the stance hip's entries of ``tau`` so the pelvis is held at heading
+    ``yaw_rad``, pitch ``pitch_rad`` (e.g. the quiescent stance's pitch) and roll
+    ``roll_rad`` (level by default)."""
     shares = (1.0, 0.0) if stance == "left" else (0.0, 1.0)
-    return support_hip_torques(state, tau, shares, yaw_rad, pitch_rad)
+    return support_hip_torques(state, tau, shares, yaw_rad, pitch_rad, roll_rad=roll_rad)
 
 
 def support_hip_torques(state: SimState, tau: np.ndarray, shares: tuple[float, float],
                         yaw_rad: float, pitch_rad: float = 0.0,
                         kp: np.ndarray = KP_NM_PER_RAD,
                         waist_yaw_share: float = WAIST_YAW_SHARE,
-                        yaw_cap_nm: float = STANCE_YAW_NM) -> np.ndarray:
+                        yaw_cap_nm: float = STANCE_YAW_NM, roll_rad: float = 0.0) -> np.ndarray:
     """The pelvis hold shared by the loaded hips: hip f (left, right) delivers
     ``shares[f]`` of the pelvis's demand (a hip with share 0 is a swing hip, its torque
     part of the reaction). Each hip's rotation torque is capped at its share of
     ``yaw_cap_nm`` (friction follows the load); the yaw left over is put on the waist
     rotation (``waist_yaw_share`` of it), so the trunk counter-rotates instead of the
-    stance foot spinning. ``kp`` is the (roll, pitch, yaw) stiffness, kd = kp / 10.
+    stance foot spinning. ``kp`` is the (roll, pitch, yaw) stiffness, kd = kp / 10;
+    ``roll_rad`` the pelvis's roll target (:func:`rotation_error`).
     """
     d, ix = state.data, state.ix
     body = ix.pelvis_body
-    err = rotation_error(d.xquat[body], yaw_rad, pitch_rad)
+    err = rotation_error(d.xquat[body], yaw_rad, pitch_rad, roll_rad)
     omega = d.cvel[body, :3]
     c, s_ = np.cos(yaw_rad), np.sin(yaw_rad)
     to_heading = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]])

@@ -16,7 +16,7 @@ from pushlab.sim import queries as Q
 from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode, ModelInfo, Recorder
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.push import PushSpec, apply_push
+from pushlab.sim.push import PushSpec, apply_pushes
 from pushlab.sim.state import SimState
 from pushlab.sim.strategy import Strategy
 
@@ -31,14 +31,16 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 
 def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, push: PushSpec,
              reaction_s: float, end_s: float, pelvis_z0_m: float, meta: dict,
-             clock: LoopClock | None = None) -> Episode:
+             also_push: tuple[PushSpec, ...] = (), clock: LoopClock | None = None) -> Episode:
     """Run ``strategy`` on ``data`` (a settled, forward-computed state at time 0) under
-    ``push`` until ``end_s``; the strategy is activated at ``reaction_s`` (push end plus
-    latency, paper VI). ``meta`` is stored with the Episode; ``clock`` (``pushlab bench``)
-    is given the time of each section of every step.
+    ``push`` and any later ones (``also_push``) until ``end_s``; the strategy is activated
+    at ``reaction_s`` (the first push's end plus latency, paper VI). ``meta`` is stored
+    with the Episode; ``clock`` (``pushlab bench``) is given the time of each section of
+    every step.
 
-    The push is applied up to the step after it ends (which clears it); from then on the
-    thorax wrench stays zero and the recorded push force is zero without a call."""
+    The pushes are applied up to the step after the last ends (which clears it); from then
+    on the thorax wrench stays zero and the recorded push force is zero without a call."""
+    pushes = (push, *also_push)
     ix = ModelIndex.of(model)
     init_vec = np.zeros(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, init_vec, STATE_SPEC)
@@ -52,7 +54,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
     bad_qacc = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
     wrench = data.xfrc_applied[ix.thorax_body]
     no_force = np.zeros(3)
-    push_until_s = push.end_s + dt
+    push_until_s = max(p.end_s for p in pushes) + dt
     lap = None if clock is None else clock.lap
     if clock is not None:
         clock.start()
@@ -60,7 +62,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
         if k >= stop_at:
             break
         t = k * dt
-        force = apply_push(push, model, data, ix, t, dt) if t <= push_until_s else no_force
+        force = apply_pushes(pushes, model, data, ix, t, dt) if t <= push_until_s else no_force
         if lap:
             lap("other")
         mujoco.mj_step1(model, data)
@@ -93,9 +95,9 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
             break
         if stop_at == n_steps and _fallen(data, ix, contacts[0], low_z):
             stop_at = k + round(FALL_TAIL_S / dt)
-    rec.event(push.start_s, "push_start", {"force_n": push.force_n,
-                                           "direction_deg": push.direction_deg})
-    rec.event(push.end_s, "push_end", {})
+    for p in pushes:
+        rec.event(p.start_s, "push_start", {"force_n": p.force_n, "direction_deg": p.direction_deg})
+        rec.event(p.end_s, "push_end", {})
     rec.events.sort(key=lambda e: e[0])
     info = ModelInfo.of(model, ix, pelvis_z0_m)
     return rec.finish(info, unstable, init_vec, meta)

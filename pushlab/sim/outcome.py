@@ -49,6 +49,7 @@ class Trace:
     """Per floor contact: 0 left foot, 1 right foot, -1 any other geom."""
     push_start_s: float
     push_end_s: float
+    """When the last push ends (a trial may carry several): the verdict is judged after it."""
     standing_pelvis_z_m: float
     in_place: bool
     unstable: bool

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -103,3 +104,17 @@ def apply_push(push: PushSpec, model: mujoco.MjModel, data: mujoco.MjData, ix: M
     data.xfrc_applied[ix.thorax_body, :3] = force
     data.xfrc_applied[ix.thorax_body, 3:] = np.cross(lever, force)
     return force
+
+
+def apply_pushes(pushes: Sequence[PushSpec], model: mujoco.MjModel, data: mujoco.MjData,
+                 ix: ModelIndex, step_start_s: float, dt_s: float) -> np.ndarray:
+    """:func:`apply_push` for several pushes at once (pushes during the gait, paper IV-C):
+    the wrenches of the active ones add up; returns their summed chest force [N]."""
+    if len(pushes) == 1:
+        return apply_push(pushes[0], model, data, ix, step_start_s, dt_s)
+    total, wrench = np.zeros(3), np.zeros(6)
+    for push in pushes:
+        total += apply_push(push, model, data, ix, step_start_s, dt_s)
+        wrench += data.xfrc_applied[ix.thorax_body]
+    data.xfrc_applied[ix.thorax_body] = wrench
+    return total

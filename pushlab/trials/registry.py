@@ -13,6 +13,7 @@ from pushlab.control.crossover_step import CrossoverStrategy
 from pushlab.control.domains import DEFAULT_DOMAINS
 from pushlab.control.hip import HipStrategy
 from pushlab.control.mixed import MixedStrategy
+from pushlab.control.multi_step import FIRST_STEP_TABLE, MultiStepStrategy
 from pushlab.control.passive import PassiveController
 from pushlab.control.policy import policy_files
 from pushlab.control.ppo import DEFAULT_POLICY_DIR, PPOStrategy
@@ -31,6 +32,8 @@ STRATEGIES: dict[str, StrategyFactory] = {
     "single-step": single_step,
     "double-step": double_step,
     "crossover": CrossoverStrategy,
+    "multi-step": MultiStepStrategy,
+    "multi-step-regulated": lambda q_stance, **options: MultiStepStrategy(q_stance, regulate=True, **options),
     "mixed": lambda q_stance, **options: MixedStrategy(q_stance, make_strategy, **options),
     "mixed-oracle": lambda q_stance, **options: MixedStrategy(q_stance, make_strategy, mode="oracle",
                                                               **options),
@@ -47,6 +50,10 @@ DESCRIPTIONS: dict[str, tuple[str, str]] = {
                     "IV-B, V"),
     "crossover": ("sideways step of the unloaded leg around the stance foot (beyond the paper)",
                   "VII (future work)"),
+    "multi-step": ("walks along the push, each step aimed past the capture point, until "
+                   "slow, then stands", "IV-C, IV-B"),
+    "multi-step-regulated": ("multi-step with the torso up-vector regulated per step by a "
+                             "preview-fit model (RV_n = 0.9 RV_n-1)", "IV-C"),
     "mixed": ("picks a strategy from the CoM velocity at reaction start (domains)", "V, Fig. 3"),
     "mixed-oracle": ("mixed, picking by the known push force (labelled oracle)", "V, Fig. 4"),
     "ppo": ("learned policy (PPO, stable-baselines3) on joint-target offsets", "- (a baseline)"),
@@ -89,6 +96,7 @@ def _ppo(options: dict) -> list[Path]:
 
 ARTIFACTS: dict[str, Callable[[dict], list[Path]]] = {
     **{name: _table(name) for name in TABLE_STRATEGIES},
+    "multi-step": _table(FIRST_STEP_TABLE), "multi-step-regulated": _table(FIRST_STEP_TABLE),
     "mixed": _mixed, "mixed-oracle": _mixed, "ppo": _ppo}
 """The files a strategy reads (control tables, domains, policy weights) given its options."""
 

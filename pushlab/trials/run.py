@@ -23,6 +23,7 @@ from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.loop import STATE_SPEC, simulate
 from pushlab.sim.outcome import Outcome, Trace, classify
+from pushlab.sim.push import PushSpec
 from pushlab.sim.settle import settle
 from pushlab.sim.strategy import Strategy
 from pushlab.trials.registry import make_strategy
@@ -97,7 +98,7 @@ def run_episode(spec: TrialSpec, strategy: Strategy | None = None,
     if hasattr(strategy, "observe_push"):  # oracle strategies only (pushlab.control.mixed)
         strategy.observe_push(spec.push)
     episode = simulate(model, data, strategy, spec.push, spec.reaction_s, spec.end_s,
-                       settled_state(spec.variant)[1], spec.to_dict(), clock)
+                       settled_state(spec.variant)[1], spec.to_dict(), spec.also_push, clock)
     return episode, strategy
 
 
@@ -109,7 +110,7 @@ def trace_of(episode: Episode, spec: TrialSpec, in_place: bool,
         torso_up_z=episode.torso_up_z, sole_pos_m=episode.sole_pos_m,
         contact_step=episode.contact_step,
         contact_foot_side=episode.info.foot_side_of_geom(episode.contact_geom),
-        push_start_s=spec.push.start_s, push_end_s=spec.push.end_s,
+        push_start_s=spec.push.start_s, push_end_s=spec.last_push_end_s,
         standing_pelvis_z_m=episode.info.standing_pelvis_z_m, in_place=in_place,
         unstable=episode.unstable, required_steps=required_steps)
 
@@ -171,6 +172,7 @@ def _record(spec: TrialSpec, mass_kg: float | None, **measured: object) -> dict:
         "impulse_kgms": _round(spec.push.impulse_kgms),
         "impulse_per_mass_mps": None if mass_kg is None else _round(spec.push.impulse_kgms / mass_kg),
         **measured,
+        "pushes": [push_record(p) for p in spec.pushes],
         "latency_s": _round(spec.reaction_s - spec.push.start_s),
         "model_variant": spec.variant,
         "total_mass_kg": None if mass_kg is None else _round(mass_kg),
@@ -183,6 +185,13 @@ def verdict(spec: TrialSpec, episode: Episode, strategy: Strategy) -> tuple[Outc
     """The outcome of a simulated trial and its record."""
     outcome = classify(trace_of(episode, spec, strategy.in_place, strategy.required_steps))
     return outcome, trial_record(spec, episode, outcome, getattr(strategy, "picked", None))
+
+
+def push_record(push: PushSpec) -> dict:
+    """One push of a trial record's ``pushes`` list."""
+    return {"start_s": _round(push.start_s), "direction_deg": push.direction_deg,
+            "force_n": push.force_n, "duration_s": push.duration_s, "push_kind": push.kind,
+            "impulse_kgms": _round(push.impulse_kgms)}
 
 
 def run_trial(spec: TrialSpec) -> TrialResult:

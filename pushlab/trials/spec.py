@@ -27,6 +27,25 @@ class TrialSpec:
     options: dict = field(default_factory=dict)
     """Strategy options (e.g. a control table path); part of the trial id, as are the
     contents of the files they name."""
+    also_push: tuple[PushSpec, ...] = ()
+    """Pushes after the first (e.g. during the gait, paper IV-C), in trial time; the
+    reaction starts after the first, the verdict is judged after the last ends."""
+
+    def __post_init__(self) -> None:
+        for later in self.also_push:
+            if later.start_s < self.push.start_s:
+                raise ValueError(f"a later push starts at {later.start_s:g} s, before the "
+                                 f"first ({self.push.start_s:g} s)")
+
+    @property
+    def pushes(self) -> tuple[PushSpec, ...]:
+        """Every push of the trial, the first one first."""
+        return (self.push, *self.also_push)
+
+    @property
+    def last_push_end_s(self) -> float:
+        """When the last push ends: the verdict's settle time counts from here."""
+        return max(p.end_s for p in self.pushes)
 
     @property
     def reaction_s(self) -> float:
@@ -35,10 +54,15 @@ class TrialSpec:
 
     @property
     def end_s(self) -> float:
-        return self.push.end_s + self.settle_s
+        return self.last_push_end_s + self.settle_s
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """The spec as plain data; ``also_push`` only when there is one, so single-push
+        trial ids are those of specs from before it existed."""
+        out = asdict(self)
+        if not self.also_push:
+            del out["also_push"]
+        return out
 
     @property
     def trial_id(self) -> str:
