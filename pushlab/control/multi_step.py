@@ -76,9 +76,12 @@ this long after the swing's start (walk.yaml's timed states take 0.2 s)."""
 STEP_REACH_M = 0.6
 """A walking step's rear sole centre lands at most this far ahead of (or behind) the
 stance sole's along the heading, and as far to the side."""
-MIN_WIDTH_M = 0.2
-"""The swing sole's centre lands at least this far to its own side of the stance sole's
-(across the heading): the legs never cross (the crossover is another strategy)."""
+MIN_WIDTH_M = 0.3
+"""The swing sole's centre is aimed at least this far to its own side of the stance
+sole's (across the heading): the legs never cross (the crossover is another strategy),
+and the feet land apart even though the thigh lags its aim (forward 40 kg m/s: with 0.2
+the steps landed 0.18 m apart, the CoM crossed over the stance foot and fell sideways;
+with 0.3 it recovers, and 85 still does)."""
 STOP_MARGIN_M = 0.03
 """The walk ends (Phases 2 and 3) after a closing step whose touchdown leaves the capture
 point at least this far inside the rear soles' polygon (:func:`rear_soles_inside_m`, the
