@@ -68,6 +68,8 @@ MEASUREMENTS: dict[str, Measurement] = {
     "model": Measurement(("model", "--json")),
     "bench": Measurement(("bench", "--all", "--json")),
     "bench_env": Measurement(("bench", "--env", "--json")),
+    "dataset_cost": Measurement(("dataset", "bench", "datasets/mixed-demos-small.yaml", "--repeats", "2",
+                                 "--trials", "5", "--json"), ("datasets/mixed-demos-small.yaml",)),
 }
 """The measurements behind the docs' tables, by results file name (``docs/results/NAME.json``)."""
 

@@ -449,6 +449,7 @@ VALUES: dict[str, Callable[[Sources], str]] = {
     **{f"table1.{d}.kgms": _table1_value(d, "max_impulse_kgms", "{:.2f}")
        for d in ("forward", "sideways", "backward")},
     "compare.push_set": push_set,
+    "dataset.cost_ratio": lambda s: f"{s.output('dataset_cost')['ratio']:.2f}",
     "maxpush.tol_kgms": _argument_default("pushlab.search.maxpush.maxpush", "tol_kgms"),
     "maxpush.grid_kgms": _argument_default("pushlab.search.maxpush.maxpush", "grid_kgms"),
     "table1.tol_kgms": _config_value("configs/table1.yaml", "tol_kgms"),
