@@ -3,7 +3,8 @@ Table I edge and of each strategy's own forward (or sideways, backward) edge.
 
 The pins are the verdicts (recovered, failure reason, and the steps taken where they are
 part of the verdict: a success, or a failure for the wrong step count) these trials had
-when the set was chosen (commit daf62e0, before the trial loop was made faster). A change
+when the set was chosen (commit daf62e0, before the trial loop was made faster; the
+multi-step strategies' at their first commit on main, 1e8b537). A change
 that is meant to leave the numerics alone must keep every one; a change that moves the
 numerics and flips one must say so, with Table I, the domains and the verification map
 measured again. Table I's three edges are the last pair its bisection evaluated
@@ -44,6 +45,10 @@ PINNED: tuple[tuple[str, float, float, bool, str | None, int | None], ...] = (
     ("ppo", 0.0, 21.875, True, None, 0),
     ("ppo", 0.0, 25.0, False, "pelvis_low", None),
     ("none", 0.0, 5.0, False, "pelvis_low", None),
+    ("multi-step", 0.0, 78.75, True, None, 9),       # its forward max (pinned at 1e8b537)
+    ("multi-step", 0.0, 80.0, False, "pelvis_low", None),
+    ("multi-step-regulated", 0.0, 40.0, True, None, 5),
+    ("multi-step-regulated", 0.0, 60.0, False, "pelvis_low", None),
 )
 
 

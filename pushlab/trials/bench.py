@@ -40,6 +40,8 @@ BENCH_PUSHES: dict[str, tuple[float, float]] = {
     "mixed": (0.0, 60.0),
     "mixed-oracle": (0.0, 60.0),
     "ppo": (-90.0, 30.0),
+    "multi-step": (0.0, 40.0),
+    "multi-step-regulated": (0.0, 40.0),
 }
 """(direction [deg], impulse [kg m/s]) of the push ``bench --all`` gives each strategy: one
 it recovers (``none``, which recovers nothing, falls under it and its trial stops early)."""
