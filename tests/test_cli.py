@@ -178,3 +178,23 @@ def test_a_command_that_exits_nonzero_keeps_its_code(monkeypatch) -> None:
         with pytest.raises(SystemExit) as exit_info:
             cli_app.main()
         assert exit_info.value.code == code
+
+
+def test_the_demo_table_fits_100_columns_and_keeps_every_label() -> None:
+    """The demo's comparison (mixed, ppo, hip beside the paper) at its widest values."""
+    import io
+
+    from rich.console import Console
+
+    from pushlab.campaign.demo import comparison_rows
+    from pushlab.cli.demo import comparison_table
+
+    searches = [{"strategy": s, "direction_deg": d, "max_impulse_kgms": 123.4,
+                 "robust_max_impulse_kgms": 120.0, "max_impulse_per_mass_mps": 1.645}
+                for s in ("mixed", "ppo", "hip") for d in (0, -45, -90, -135, 180)]
+    buffer = io.StringIO()
+    Console(file=buffer, width=100, markup=False).print(comparison_table(comparison_rows(searches)))
+    text = buffer.getvalue()
+    assert "…" not in text and max(len(line) for line in text.splitlines()) <= 100
+    for word in ("mixed", "ppo", "hip", "paper", "0 fwd", "-90 side", "180 back", "[kg m/s]", "[m/s]"):
+        assert word in text, word

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich import box
 from rich.table import Table
 
 from pushlab.cli.app import BadInput, app, dash, emit_json, err, output_path, print_table
@@ -15,18 +16,23 @@ DEMO_STRATEGIES = ("mixed", "ppo", "hip")
 
 def comparison_table(rows: list[dict], strategies: tuple[str, ...] = DEMO_STRATEGIES) -> Table:
     """Max push per direction, strategies side by side, beside the paper's ΔP/M (VI)."""
-    table = Table("direction [deg]", *[f"{s}\nΔP [kg m/s]" for s in strategies],
-                  *[f"{s}\nΔP/M [m/s]" for s in strategies], "paper\nΔP/M [m/s]",
-                  title="max push per direction (coarse search), beside Yin & van de Panne",
-                  caption="ΔP: largest recovered impulse (robust: every 10 kg m/s below it "
-                          "recovers); paper: Table I and Section VI")
+    short = {"forward": "fwd", "sideways": "side", "backward": "back"}
+    table = Table(box=box.SIMPLE_HEAD, title="max push per direction (coarse search), beside "
+                                              "Yin & van de Panne",
+                  caption="ΔP: largest recovered impulse, robust (every 10 kg m/s below it "
+                          "recovers) in brackets; paper: Table I and Section VI")
+    table.add_column("dir [deg]", no_wrap=True)
+    for s in strategies:
+        table.add_column(f"{s}\nΔP [kg m/s]", justify="right", no_wrap=True)
+    table.add_column(f"{strategies[0]}\nΔP/M [m/s]", justify="right", no_wrap=True)
+    table.add_column("paper\nΔP/M [m/s]", justify="right", no_wrap=True)
     for r in rows:
-        label = f"{r['direction_deg']:g}" + (f" ({r['label']})" if r["label"] else "")
-        cells = [f"{r[s]['max_impulse_kgms']:.1f} ({r[s]['robust_max_impulse_kgms']:g})"
-                 if s in r else "-" for s in strategies]
-        speeds = [dash(r[s]["max_impulse_per_mass_mps"], "{:.2f}") if s in r else "-"
-                  for s in strategies]
-        table.add_row(label, *cells, *speeds, dash(r["paper_per_mass_mps"], "{:.2f}"))
+        label = f"{r['direction_deg']:g}" + (f" {short[r['label']]}" if r["label"] else "")
+        cells = [f"{r[s]['max_impulse_kgms']:.1f} ({r[s]['robust_max_impulse_kgms']:g})" if s in r
+                 else "-" for s in strategies]
+        first = r.get(strategies[0])
+        speed = dash(first["max_impulse_per_mass_mps"], "{:.2f}") if first else "-"
+        table.add_row(label, *cells, speed, dash(r["paper_per_mass_mps"], "{:.2f}"))
     return table
 
 
