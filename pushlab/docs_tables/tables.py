@@ -420,10 +420,11 @@ def bench(src: Sources) -> str:
              f"{r['ratio']:.3f}", *[f"{100 * r['breakdown'][p]:.0f}" for p in parts]]
             for r in src.output("bench")]
     env = src.output("bench_env")
-    return table(["strategy", "push [°, kg m/s]", "ratio [-]", "physics [%]", "control [%]",
-                  "QP [%]", "record [%]"], rows, [False, False, *[True] * 5]) + caption(
+    return table(["strategy", "push [°, kg m/s]", "ratio [-]", "sim [%]", "ctrl [%]",
+                  "QP [%]", "rec [%]"], rows, [False, False, *[True] * 5]) + caption(
         "ratio: controlled steps/s over raw mj_step of the same trial's torques, in one run; the "
-        "parts are shares of the controlled time (control: the strategy but its contact QP). "
+        "parts are shares of the controlled time: sim the physics, ctrl the strategy but its "
+        "contact QP, QP the contact QP, rec the recording. "
         f"The environment: {env['env_steps_per_s']:.0f} "
         f"env steps/s, physics ratio {env['ratio']:.3f}. " + _made_with(src, "bench", "bench_env").strip())
 
