@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from pushlab.atomic import save_figure, write_text
 from pushlab.campaign.config import CampaignConfig, MaxPush
 from pushlab.campaign.run import CampaignResult, run_campaign
 from pushlab.search.table1 import PAPER_VELOCITY_MPS
@@ -114,11 +115,7 @@ def plot_envelope(rows: list[dict], strategy: str, path: Path) -> Path:
                  f"the character's left to the left; grey: the paper's five directions)",
                  fontsize=9)
     ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.12), fontsize=8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def run_envelope(strategy: str, step_deg: float, out_dir: str | Path, figures_dir: str | Path,
@@ -130,14 +127,10 @@ def run_envelope(strategy: str, step_deg: float, out_dir: str | Path, figures_di
     campaign = run_campaign(config, out_dir, workers=workers, resume=resume, show_progress=show_progress)
     rows = envelope_rows(campaign.searches)
     figures = Path(figures_dir)
-    figures.mkdir(parents=True, exist_ok=True)
-    json_path = figures / f"envelope_{strategy}.json"
-    tmp = json_path.with_name(f".{json_path.name}.tmp")
-    tmp.write_text(json.dumps({"strategy": strategy, "variant": variant, "step_deg": step_deg,
-                               "grid_kgms": grid_kgms, "campaign": str(out_dir),
-                               "command": f"pushlab envelope --strategy {strategy} "
-                                          f"--step-deg {step_deg:g}",
-                               "rows": rows}, indent=2) + "\n")
-    tmp.replace(json_path)
+    json_path = write_text(figures / f"envelope_{strategy}.json", json.dumps(
+        {"strategy": strategy, "variant": variant, "step_deg": step_deg, "grid_kgms": grid_kgms,
+         "campaign": str(out_dir), "command": f"pushlab envelope --strategy {strategy} "
+                                              f"--step-deg {step_deg:g}",
+         "rows": rows}, indent=2) + "\n")
     plot_path = plot_envelope(rows, strategy, figures / f"envelope_{strategy}.png")
     return EnvelopeResult(strategy, rows, campaign, json_path, plot_path)

@@ -105,7 +105,6 @@ def trial(
     """Run one push trial and print its record."""
     import math
 
-    from pushlab.atomic import atomic_path
     from pushlab.search import bounds
     from pushlab.sim.push import PushSpec
     from pushlab.trials.run import run_trial
@@ -139,14 +138,10 @@ def trial(
         result = run_trial(spec)
     if mcap is not None:
         from pushlab.log.mcap_log import write_mcap
-        with atomic_path(mcap) as tmp:
-            write_mcap(tmp, result)
-        err.print(f"MCAP written to {mcap}")
+        err.print(f"MCAP written to {write_mcap(mcap, result)}")
     if rrd is not None:
         from pushlab.log.rerun_log import write_rrd
-        with atomic_path(rrd) as tmp:
-            write_rrd(tmp, result)
-        err.print(f"rerun recording written to {rrd}")
+        err.print(f"rerun recording written to {write_rrd(rrd, result)}")
     err.print(_record_table(result.record))
     rec = result.record
     verdict = "recovered" if rec["recovered"] else f"not recovered ({rec['failure_reason']})"

@@ -10,7 +10,6 @@ the shards back one at a time, in plan order.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +17,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from pushlab.atomic import atomic_path
 from pushlab.dataset.frames import EpisodeFrames
 
 _META_KEY = b"pushlab"
@@ -62,9 +62,8 @@ def write_shard(directory: Path, trial_id: str, frames: EpisodeFrames, meta: dic
             "final_phase": frames.phases[-1]}
     table = pa.table(columns).replace_schema_metadata({_META_KEY: json.dumps(meta).encode()})
     path = shard_path(directory, trial_id)
-    tmp = path.with_name(f".part-{path.name}")
-    pq.write_table(table, tmp, compression="zstd")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd")
     return path
 
 

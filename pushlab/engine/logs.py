@@ -8,7 +8,6 @@ before it returns. ``boundary`` needs the neighbours' outcomes: those trials are
 from __future__ import annotations
 
 import itertools
-import os
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -32,16 +31,12 @@ def log_paths(log_dir: Path, record: dict) -> tuple[Path, Path]:
 
 
 def write_logs(log_dir: Path, result: TrialResult) -> tuple[Path, Path]:
-    """Write a trial's MCAP and rrd files, each atomically (a temp file renamed)."""
+    """Write a trial's MCAP and rrd files (each writer writes atomically)."""
     from pushlab.log.mcap_log import write_mcap  # rerun's import costs 0.6 s per worker
     from pushlab.log.rerun_log import write_rrd
 
-    paths = log_paths(log_dir, result.record)
-    for path, write in zip(paths, (write_mcap, write_rrd), strict=True):
-        tmp = path.with_name(f".part-{path.name}")
-        write(tmp, result)
-        os.replace(tmp, path)
-    return paths
+    mcap, rrd = log_paths(log_dir, result.record)
+    return write_mcap(mcap, result), write_rrd(rrd, result)
 
 
 def boundary_ids(records: Iterable[dict]) -> list[str]:

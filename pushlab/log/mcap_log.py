@@ -34,9 +34,9 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 import pushlab
+from pushlab.atomic import atomic_path
 from pushlab.log import foxglove as F
 from pushlab.log.balance import balance, cop_per_step, drawn_steps, foot_load
-from pushlab.log.files import whole_file
 from pushlab.log.foxglove import BOOL, INT, NUM, STR, arr, nullable, obj
 from pushlab.log.markers import MARKER_TOPICS, marker_messages
 from pushlab.log.story import event_lines, verdict
@@ -277,7 +277,7 @@ def write_mcap(path: str | Path, result: TrialResult) -> Path:
     path = Path(path)
     ep = result.episode
     bal = balance(ep, drawn_steps(ep, TF_RATE_HZ))
-    with whole_file(path) as tmp, tmp.open("wb") as f:
+    with atomic_path(path) as tmp, tmp.open("wb") as f:
         w = _writer(f)
         w.add_metadata("pushlab.outcome", outcome_metadata(result))
         channel = {topic: w.register_channel(topic, "json", w.register_schema(

@@ -20,9 +20,9 @@ import numpy as np
 import rerun as rr
 from rerun.chunk import RrdReader
 
+from pushlab.atomic import atomic_path
 from pushlab.log import blueprint as B
 from pushlab.log.balance import Balance, balance, drawn_steps, foot_load
-from pushlab.log.files import whole_file
 from pushlab.log.geometry import (
     FLOOR_HALF_SIZE_M,
     Shape,
@@ -232,7 +232,7 @@ def write_rrd(path: str | Path, result: TrialResult) -> Path:
     layout = B.blueprint(float(ep.xpos[0, ep.info.pelvis_body, 2]), spec.push.direction_deg,
                          list(groups))
     v = verdict(result)
-    with whole_file(path) as tmp:
+    with atomic_path(path) as tmp:
         rec = rr.RecordingStream("pushlab", recording_id=spec.trial_id)
         rec.save(tmp, default_blueprint=layout)
         rec.send_recording_name(recording_name(result))

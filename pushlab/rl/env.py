@@ -38,6 +38,7 @@ from pushlab.model.builder import load
 from pushlab.rl.reward import is_settled, reward_terms
 from pushlab.sim import queries as Q
 from pushlab.sim.index import ModelIndex
+from pushlab.sim.loop import fallen
 from pushlab.sim.outcome import PELVIS_LOW_FRACTION
 from pushlab.sim.push import PushSpec, apply_push
 from pushlab.sim.state import SimState
@@ -125,10 +126,8 @@ class PushRecoveryEnv(gym.Env):
         m, d, s, ix = self.model, self.data, self.state, self.ix
         d.ctrl[:] = command if mode == "torque" else target_torques(s, command)
         mujoco.mj_step2(m, d)
-        sides = ix.geom_foot_side[Q.floor_contact_geoms(d, ix)].tolist()
         self.k += 1
-        fell = bool(d.xpos[ix.pelvis_body, 2] < self.low_z or (sides and min(sides) < 0))
-        self.fallen = self.fallen or fell
+        self.fallen = self.fallen or fallen(d, ix, Q.floor_contact_geoms(d, ix), self.low_z)
         return self.fallen
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):

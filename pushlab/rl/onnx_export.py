@@ -16,6 +16,7 @@ import numpy as np
 import onnx
 from onnx import TensorProto, helper, numpy_helper
 
+from pushlab.atomic import atomic_path
 from pushlab.control.mlp_policy import MLPPolicy
 
 OPSET = 17
@@ -61,9 +62,6 @@ def policy_to_onnx(policy: MLPPolicy) -> onnx.ModelProto:
 
 def export_onnx(policy_dir: str | Path, out_path: str | Path) -> Path:
     """Write the policy directory's MLP as ONNX to ``out_path`` (atomically); returns it."""
-    out = Path(out_path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    onnx.save(policy_to_onnx(MLPPolicy.load(policy_dir)), str(tmp))
-    tmp.replace(out)
-    return out
+    with atomic_path(out_path) as tmp:
+        onnx.save(policy_to_onnx(MLPPolicy.load(policy_dir)), str(tmp))
+    return Path(out_path)

@@ -16,6 +16,7 @@ from pushlab.sim import queries as Q
 from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode, ModelInfo, Recorder
 from pushlab.sim.index import ModelIndex
+from pushlab.sim.outcome import PELVIS_LOW_FRACTION
 from pushlab.sim.push import PushSpec, apply_pushes
 from pushlab.sim.state import SimState
 from pushlab.sim.strategy import Strategy
@@ -50,7 +51,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
     n_steps = round(end_s / dt)
     rec = Recorder(model, n_steps)
     active, unstable, stop_at = False, False, n_steps
-    low_z = 0.70 * pelvis_z0_m
+    low_z = PELVIS_LOW_FRACTION * pelvis_z0_m
     bad_qacc = data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
     wrench = data.xfrc_applied[ix.thorax_body]
     no_force = np.zeros(3)
@@ -93,7 +94,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
         if bad_qacc.number > 0:
             unstable = True
             break
-        if stop_at == n_steps and _fallen(data, ix, contacts[0], low_z):
+        if stop_at == n_steps and fallen(data, ix, contacts[0], low_z):
             stop_at = k + round(FALL_TAIL_S / dt)
     for p in pushes:
         rec.event(p.start_s, "push_start", {"force_n": p.force_n, "direction_deg": p.direction_deg})
@@ -103,7 +104,8 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
     return rec.finish(info, unstable, init_vec, meta)
 
 
-def _fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
-    """A fall is certain: the pelvis is low or something other than a foot is down."""
+def fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
+    """A fall is certain: the pelvis is below ``low_z`` [m] or something other than a foot
+    (of ``floor_geoms``, the geoms on the floor) is down."""
     return bool(data.xpos[ix.pelvis_body, 2] < low_z
                 or (len(floor_geoms) > 0 and min(ix.geom_foot_side[floor_geoms].tolist()) < 0))

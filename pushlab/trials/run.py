@@ -79,10 +79,13 @@ def settled_data(variant: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
     return model, data
 
 
-def _perturb(spec: TrialSpec, data: mujoco.MjData, ix: ModelIndex) -> None:
+def _perturb(spec: TrialSpec, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """The spec's seeded perturbation of the stance joint angles, forward-computed."""
     if spec.init_noise_rad > 0:
+        ix = ModelIndex.of(model)
         rng = np.random.default_rng(spec.seed)
         data.qpos[ix.qpos_adr] += rng.normal(0.0, spec.init_noise_rad, len(ix.qpos_adr))
+        mujoco.mj_forward(model, data)
 
 
 def run_episode(spec: TrialSpec, strategy: Strategy | None = None,
@@ -91,8 +94,7 @@ def run_episode(spec: TrialSpec, strategy: Strategy | None = None,
     spec names; a given ``strategy`` object runs instead, for strategies not registered).
     ``clock``: the loop's sections timed (:mod:`pushlab.trials.bench`)."""
     model, data = settled_data(spec.variant)
-    _perturb(spec, data, ModelIndex.of(model))
-    mujoco.mj_forward(model, data)
+    _perturb(spec, model, data)
     if strategy is None:
         strategy = make_strategy(spec.strategy, stance_pose(spec.variant), **spec.options)
     if hasattr(strategy, "observe_push"):  # oracle strategies only (pushlab.control.mixed)
