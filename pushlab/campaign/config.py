@@ -252,7 +252,7 @@ def _parse_config(raw: Any) -> CampaignConfig:
 def _strategies(value: Any) -> tuple[list[str], dict[str, dict]]:
     """Strategy names, and the options of entries ``{name: S, policy: PATH}``; each name
     once (a campaign compares strategies; one per policy: run one campaign per policy)."""
-    from pushlab.control.policy import is_entry_point, load_policy
+    from pushlab.control.policy import policy_reference
     from pushlab.trials.registry import POLICY_STRATEGIES
 
     entries = nonempty_list("strategies", value)
@@ -267,13 +267,10 @@ def _strategies(value: Any) -> tuple[list[str], dict[str, dict]]:
                 if name not in POLICY_STRATEGIES:
                     raise fail(f"{key}.policy", f"{name!r} runs no policy (those that do: "
                                                 f"{', '.join(POLICY_STRATEGIES)})")
-                ref = str(raw["policy"])
                 try:
-                    load_policy(ref)
+                    options[name] = {"policy": policy_reference(str(raw["policy"]))}
                 except ValueError as e:
                     raise fail(f"{key}.policy", str(e)) from None
-                options[name] = {"policy": ref if is_entry_point(ref) and not Path(ref).exists()
-                                 else str(Path(ref).resolve())}
         else:
             name = names(key, [entry], STRATEGIES)[0]
         if name in out:

@@ -83,7 +83,7 @@ def policy_options(strategies: list[str], policy: str | None) -> dict[str, dict]
     that does not fit the environment exits 2 before any trial runs."""
     if policy is None:
         return {}
-    from pushlab.control.policy import is_entry_point, load_policy
+    from pushlab.control.policy import policy_reference
     from pushlab.trials.registry import POLICY_STRATEGIES
 
     takers = [s for s in strategies if s in POLICY_STRATEGIES]
@@ -91,18 +91,22 @@ def policy_options(strategies: list[str], policy: str | None) -> dict[str, dict]
         raise BadInput(f"--policy: none of {', '.join(strategies)} runs a policy "
                        f"(those that do: {', '.join(POLICY_STRATEGIES)})")
     try:
-        load_policy(policy)
+        ref = policy_reference(policy)
     except ValueError as e:
         raise BadInput(f"--policy: {e}") from None
-    ref = policy if is_entry_point(policy) and not Path(policy).exists() else str(Path(policy).resolve())
     return {s: {"policy": ref} for s in takers}
 
 
-def print_table(table: Table) -> None:
-    """Print a table on stdout, at least TABLE_WIDTH columns wide, its text as given (no
-    rich markup: a unit such as ``[deg]`` in a header would read as a style tag and vanish)."""
+def table_console(markup: bool = False) -> Console:
+    """A stdout console at least TABLE_WIDTH columns wide; without markup by default (a unit
+    such as ``[deg]`` in a header would read as a style tag and vanish)."""
     width = max(TABLE_WIDTH, shutil.get_terminal_size((TABLE_WIDTH, 24)).columns)
-    Console(width=width, markup=False).print(table)
+    return Console(width=width, markup=markup)
+
+
+def print_table(table: Table) -> None:
+    """Print a table on stdout (:func:`table_console`), its text as given."""
+    table_console().print(table)
 
 
 def emit_json(obj: object) -> None:

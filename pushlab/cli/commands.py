@@ -21,7 +21,6 @@ from rich.table import Table
 from pushlab.cli.app import (
     PAPER_DIRS,
     POLICY_HELP,
-    TABLE_WIDTH,
     BadInput,
     app,
     check_finite,
@@ -34,6 +33,7 @@ from pushlab.cli.app import (
     parse_floats,
     policy_options,
     print_table,
+    table_console,
 )
 from pushlab.cli.outputs import OVERWRITE_HELP, check_output
 from pushlab.validate import number
@@ -164,7 +164,7 @@ def model(
     if as_json:
         emit_json(s)
         return
-    out = Console(width=max(TABLE_WIDTH, shutil.get_terminal_size((TABLE_WIDTH, 24)).columns))
+    out = table_console(markup=True)
     out.print(f"[bold]{variant}[/bold]: {VARIANT_DOCS[variant]}")
     out.print(f"total mass {s['total_mass_kg']:.2f} kg, height {s['height_m']:.3f} m, "
               f"{s['internal_dof']} internal DoF (nq={s['nq']}, nv={s['nv']}, nu={s['nu']}), "

@@ -104,9 +104,24 @@ def _last_dim(shape: list) -> int | None:
 
 
 def is_entry_point(ref: str) -> bool:
-    """``module:callable`` (a dotted module, a colon, a name), not a path."""
+    """``module:callable`` (a dotted module, a colon, a name) and no path of that name.
+    True puts the working directory on ``sys.path`` (as uvicorn and gunicorn do), where a
+    user's modules are found."""
     module, sep, name = ref.partition(":")
-    return bool(sep) and name.isidentifier() and all(p.isidentifier() for p in module.split("."))
+    if not (sep and name.isidentifier() and all(p.isidentifier() for p in module.split("."))
+            and not Path(ref).exists()):
+        return False
+    if os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())
+    return True
+
+
+def policy_reference(ref: str | Path, obs_dim: int = OBS_DIM) -> str:
+    """``ref`` checked by loading it (:func:`load_policy`; ``ValueError`` naming it) and made
+    independent of the working directory: an entry point as given, a path absolute."""
+    load_policy(ref, obs_dim)
+    text = str(ref)
+    return text if is_entry_point(text) else str(Path(text).resolve())
 
 
 def load_policy(ref: str | Path, obs_dim: int = OBS_DIM) -> Policy:
@@ -114,10 +129,8 @@ def load_policy(ref: str | Path, obs_dim: int = OBS_DIM) -> Policy:
     an ``.onnx`` file, or ``module:callable``, for observations of ``obs_dim`` values;
     ``ValueError`` naming it otherwise."""
     text = str(ref)
-    if is_entry_point(text) and not Path(text).exists():
+    if is_entry_point(text):
         module, _, name = text.partition(":")
-        if os.getcwd() not in sys.path:  # as uvicorn and gunicorn do: the user's modules
-            sys.path.insert(0, os.getcwd())
         try:
             made = getattr(importlib.import_module(module), name)()
         except (ImportError, AttributeError) as e:
@@ -141,9 +154,7 @@ def policy_files(ref: str | Path) -> list[Path]:
     """The files a policy reference reads (for trial ids): the directory's two files, the
     ONNX file, or the entry point's module source."""
     text = str(ref)
-    if is_entry_point(text) and not Path(text).exists():
-        if os.getcwd() not in sys.path:
-            sys.path.insert(0, os.getcwd())
+    if is_entry_point(text):
         spec = importlib.util.find_spec(text.partition(":")[0])
         return [Path(spec.origin)] if spec is not None and spec.origin else []
     path = Path(text)
