@@ -6,10 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pushlab.log.balance import balance, cop_per_step, drawn_steps, signed_edge_distance_m
+from pushlab.log.balance import balance, drawn_steps, signed_edge_distance_m
 from pushlab.log.story import rounded, verdict
 from pushlab.sim.outcome import PELVIS_LOW_FRACTION
 from pushlab.sim.push import PushSpec
+from pushlab.sim.queries import center_of_pressure
 from pushlab.trials.run import run_trial
 from pushlab.trials.spec import TrialSpec
 
@@ -33,8 +34,10 @@ def fall():
     return run_trial(TrialSpec("none", PushSpec(direction_deg=0, force_n=100.0), settle_s=1.0))
 
 
-def test_vectorised_cop_equals_the_episode_cop(fall) -> None:
-    np.testing.assert_allclose(cop_per_step(fall.episode), fall.episode.cop_m(), atol=1e-12)
+def test_vectorised_cop_equals_the_cop_of_each_step(fall) -> None:
+    ep = fall.episode
+    per_step = np.array([center_of_pressure(*ep.contacts_at(k)[1:]) for k in range(ep.n_steps)])
+    np.testing.assert_allclose(ep.cop_m(), per_step, atol=1e-12)
 
 
 def test_standing_capture_point_is_inside_support_and_feet_carry_the_load(fall) -> None:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pushlab.sim.episode import Episode
-from pushlab.sim.queries import CONTACT_FORCE_THRESHOLD_N, capture_point, support_polygon
+from pushlab.sim.queries import capture_point, support_polygon, weighted_mean_by_step
 
 
 @dataclass(frozen=True)
@@ -39,23 +39,6 @@ class Balance:
     margin_m: np.ndarray
     """(N,) stability margin: signed distance of the capture point to the support polygon's
     edge [m], positive inside; NaN when nothing is loaded."""
-
-
-def _weighted_mean(step: np.ndarray, pos: np.ndarray, force: np.ndarray,
-                   n_steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """(T,) total force and (T, 3) force-weighted mean position (NaN under the threshold)."""
-    total = np.bincount(step, weights=force, minlength=n_steps)
-    mean = np.stack([np.bincount(step, weights=force * pos[:, a], minlength=n_steps)
-                     for a in range(3)], axis=1)
-    loaded = total > CONTACT_FORCE_THRESHOLD_N
-    mean[loaded] /= total[loaded, None]
-    mean[~loaded] = np.nan
-    return total, mean
-
-
-def cop_per_step(ep: Episode) -> np.ndarray:
-    """(T, 3) combined centre of pressure, as :meth:`Episode.cop_m` but vectorised."""
-    return _weighted_mean(ep.contact_step, ep.contact_pos_m, ep.contact_force_n, ep.n_steps)[1]
 
 
 def signed_edge_distance_m(point_xy: np.ndarray, polygon: np.ndarray) -> float:
@@ -84,7 +67,7 @@ def foot_load(ep: Episode) -> tuple[np.ndarray, np.ndarray]:
     forces, cops = [], []
     for s in (0, 1):
         on = side == s
-        total, mean = _weighted_mean(ep.contact_step[on], ep.contact_pos_m[on],
+        total, mean = weighted_mean_by_step(ep.contact_step[on], ep.contact_pos_m[on],
                                      ep.contact_force_n[on], ep.n_steps)
         forces.append(total)
         cops.append(mean)
@@ -106,7 +89,7 @@ def balance(ep: Episode, steps: np.ndarray) -> Balance:
 
 
 def _balance(ep: Episode, steps: np.ndarray) -> Balance:
-    cop = cop_per_step(ep)[steps]
+    cop = ep.cop_m()[steps]
     forces, cops = foot_load(ep)
     com = ep.com_m[steps]
     cp = capture_point(com, ep.com_vel_mps[steps], ep.info.gravity_mps2)

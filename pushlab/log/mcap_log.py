@@ -36,7 +36,7 @@ from mcap.writer import CompressionType, Writer
 import pushlab
 from pushlab.atomic import atomic_path
 from pushlab.log import foxglove as F
-from pushlab.log.balance import balance, cop_per_step, drawn_steps, foot_load
+from pushlab.log.balance import balance, drawn_steps, foot_load
 from pushlab.log.foxglove import BOOL, INT, NUM, STR, arr, nullable, obj
 from pushlab.log.markers import MARKER_TOPICS, marker_messages
 from pushlab.log.story import event_lines, verdict
@@ -172,7 +172,7 @@ def _state_messages(ep: Episode) -> Iterator[Stamped]:
 
 def _cop(ep: Episode) -> tuple[np.ndarray, list]:
     """Per step: whether anything is loaded, and the rounded CoP (None when unloaded)."""
-    cop = cop_per_step(ep)
+    cop = ep.cop_m()
     loaded = np.isfinite(cop).all(axis=1)
     rounded = _floats(np.nan_to_num(cop), _DP)
     return loaded, [rounded[k] if loaded[k] else None for k in range(ep.n_steps)]

@@ -123,11 +123,8 @@ class Episode:
 
     def cop_m(self) -> np.ndarray:
         """(T, 3) centre of pressure per step (NaN when unloaded)."""
-        out = np.full((self.n_steps, 3), np.nan)
-        for k in range(self.n_steps):
-            _, pos, f = self.contacts_at(k)
-            out[k] = Q.center_of_pressure(pos, f)
-        return out
+        return Q.weighted_mean_by_step(self.contact_step, self.contact_pos_m, self.contact_force_n,
+                                       self.n_steps)[1]
 
     def capture_point_m(self) -> np.ndarray:
         """(T, 3) instantaneous capture point per step."""

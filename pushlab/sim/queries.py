@@ -103,6 +103,20 @@ def floor_contact_geoms(data: mujoco.MjData, ix: ModelIndex) -> np.ndarray:
     return geoms[_floor_mask(geoms, ix), 1]
 
 
+def weighted_mean_by_step(step: np.ndarray, pos: np.ndarray, force: np.ndarray,
+                          n_steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Over flat contacts (their physics ``step``, position, normal force): per step the (T,)
+    total force [N] and (T, 3) force-weighted mean position [m], NaN where the total is
+    under CONTACT_FORCE_THRESHOLD_N (the centre of pressure, vectorised)."""
+    total = np.bincount(step, weights=force, minlength=n_steps)
+    mean = np.stack([np.bincount(step, weights=force * pos[:, a], minlength=n_steps)
+                     for a in range(3)], axis=1)
+    loaded = total > CONTACT_FORCE_THRESHOLD_N
+    mean[loaded] /= total[loaded, None]
+    mean[~loaded] = np.nan
+    return total, mean
+
+
 def center_of_pressure(pos: np.ndarray, force: np.ndarray) -> np.ndarray:
     """Normal-force-weighted mean of ground contact points [m]; NaN with no load."""
     total = force.sum()
