@@ -9,7 +9,6 @@ output (``--json``) goes to stdout, everything for people to stderr.
 from __future__ import annotations
 
 import json
-import math
 import shutil
 import sys
 from pathlib import Path
@@ -18,7 +17,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from pushlab.validate import InputError
+from pushlab.validate import InputError, number
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   rich_markup_mode="markdown",
@@ -56,17 +55,6 @@ def _usage_message(e: typer.TyperException) -> str:
         if raw is not None:
             message = f"{message} (got {raw!r})"
     return message
-
-
-def check_finite(name: str, value: float | None, minimum: float | None = None,
-                  strictly: bool = False) -> None:
-    if value is None:
-        return
-    if not math.isfinite(value):
-        raise BadInput(f"{name} must be a finite number, got {value}")
-    if minimum is not None and (value < minimum or (strictly and value == minimum)):
-        op = ">" if strictly else ">="
-        raise BadInput(f"{name} must be {op} {minimum:g}, got {value:g}")
 
 
 def output_path(param: typer.CallbackParam, path: Path | None) -> Path | None:
@@ -122,9 +110,7 @@ def parse_floats(name: str, text: str, minimum: float | None = None) -> list[flo
         raise BadInput(f"{name} must be comma-separated numbers, got {text!r}") from None
     if not values:
         raise BadInput(f"{name} must be comma-separated numbers, got {text!r}")
-    for v in values:
-        check_finite(name, v, minimum)
-    return values
+    return [number(name, v, minimum) for v in values]
 
 
 def parse_directions(text: str) -> list[float]:

@@ -23,7 +23,6 @@ from pushlab.cli.app import (
     POLICY_HELP,
     BadInput,
     app,
-    check_finite,
     check_names,
     dash,
     emit_json,
@@ -480,7 +479,8 @@ def bench(
     check_names(strategy)
     if impulse is not None:
         bounds.impulse("--impulse", impulse, "nominal")
-    check_finite("--direction", direction)
+    if direction is not None:
+        number("--direction", direction)
     if env:
         with err.status("benchmarking the environment"):
             result: dict | list[dict] = bench_env(repeats)
@@ -665,7 +665,7 @@ def compare(
 
     bounds.impulse("--low", low, variant)
     bounds.impulse("--high", high, variant)
-    check_finite("--high", high, low)
+    number("--high", high, low)
     for name in names:
         check_names(name)
     options = policy_options(names, policy)
