@@ -10,6 +10,7 @@ import pytest
 from pushlab.control import contact_qp as C
 from pushlab.control.torso import body_yaw, heading_tilt
 from pushlab.sim import queries as Q
+from pushlab.sim import servo
 from pushlab.sim.state import SimState
 
 
@@ -30,7 +31,7 @@ def _run(model, data, ix, com_acc_mps2, duration_s: float) -> tuple[SimState, li
         state.refresh()
         solution = C.double_support_torques(state, goal)
         assert solution is not None
-        data.ctrl[:] = solution.torque_nm
+        servo.command(data, ix, solution.torque_nm)
         mujoco.mj_step2(model, data)
         geoms, _, force = Q.ground_contacts(data, ix)
         side = ix.geom_foot_side[geoms]

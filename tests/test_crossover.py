@@ -50,25 +50,24 @@ def test_the_far_foot_crosses_without_running_into_the_stance_leg_and_lands_beyo
     assert crossing["side"] == "left"
     reaction = next(t for t, name, _ in episode.events if name == "reaction_start")
     start, landed = np.searchsorted(episode.time_s, [reaction, crossing["time_s"]])
-    contacts = _leg_contacts(episode.qpos[start:landed])
+    contacts = _leg_contacts(episode.qpos[start:landed], episode.time_s[start:landed + 1])
     feet = {"left_foot", "left_toes", "right_foot", "right_toes"}
     assert {pair for pair in contacts if not set(pair) <= feet} == set()
-    timestep_s = float(episode.time_s[1] - episode.time_s[0])
-    assert all(steps * timestep_s < GRAZE_S for steps in contacts.values()), contacts
+    assert all(seconds < GRAZE_S for seconds in contacts.values()), contacts
     right = N.SIDES.index("right")
     assert crossing["position_m"][1] < episode.foot_pos_m[landed, right, 1] - 0.1
     assert crossing["position_m"][1] < episode.capture_point_m()[landed, 1]
 
 
-def _leg_contacts(qpos: np.ndarray) -> dict[tuple[str, str], int]:
-    """Pairs of bodies, one of each leg, in contact, with how many of the configurations
-    they touch in."""
+def _leg_contacts(qpos: np.ndarray, time_s: np.ndarray) -> dict[tuple[str, str], float]:
+    """Pairs of bodies, one of each leg, in contact, with how long they touch [s] (a
+    sample's configuration lasts until the next sample's ``time_s``)."""
     model, _ = load("nominal")
     data = mujoco.MjData(model)
     legs = {side: {model.body(N.side_name(side, part)).id for part in ("thigh", "shank", "foot", "toes")}
             for side in N.SIDES}
-    found: dict[tuple[str, str], int] = {}
-    for q in qpos:
+    found: dict[tuple[str, str], float] = {}
+    for q, span_s in zip(qpos, np.diff(time_s), strict=True):
         data.qpos[:] = q
         mujoco.mj_forward(model, data)
         touching = set()
@@ -77,7 +76,7 @@ def _leg_contacts(qpos: np.ndarray) -> dict[tuple[str, str], int]:
             if (a in legs["left"] and b in legs["right"]) or (a in legs["right"] and b in legs["left"]):
                 touching.add((model.body(a).name, model.body(b).name))
         for pair in touching:
-            found[pair] = found.get(pair, 0) + 1
+            found[pair] = found.get(pair, 0.0) + float(span_s)
     return found
 
 

@@ -124,13 +124,15 @@ def test_frame_qpos_equals_the_mcap_state(lerobot_ds: Path, tmp_path: Path) -> N
     store = Store(lerobot_ds / "campaign" / JOURNAL)
     spec = store.specs([episodes["trial_id"][e]])[0]
     store.close()
-    path = write_mcap(tmp_path / "trial.mcap", run_trial(spec))
+    result = run_trial(spec)
+    path = write_mcap(tmp_path / "trial.mcap", result)
     qpos_at: dict[int, list[float]] = {}
     with path.open("rb") as f:
         for _, channel, message in make_reader(f).iter_messages(topics=["/pushlab/state"]):
             assert channel.topic == "/pushlab/state"
             qpos_at[message.log_time] = json.loads(message.data)["qpos"]
-    assert len(qpos_at) == episodes["physics_steps"][e]
+    assert len(qpos_at) == result.episode.n_steps
+    assert result.episode.n_physics_steps == episodes["physics_steps"][e]
     rows = data["episode_index"] == e
     for t_s, qpos in zip(data["timestamp"][rows], data["observation.qpos"][rows], strict=True):
         logged = np.array(qpos_at[round(float(t_s) * 1000) * 1_000_000])

@@ -91,9 +91,10 @@ def test_logged_impulse_is_force_times_duration(recovered: tuple) -> None:
     (push,) = log.messages["/pushlab/push"]
     assert push["impulse_kgms"] == pytest.approx(push["force_n"] * push["duration_s"])
     assert push["impulse_kgms"] == pytest.approx(res.spec.push.force_n * res.spec.push.duration_s)
-    dt = log.messages["/pushlab/meta"][0]["timestep_s"]
-    force = np.array([s["push_force_n"] for s in log.messages["/pushlab/state"]])
-    assert np.linalg.norm(force, axis=1).sum() * dt == pytest.approx(push["impulse_kgms"])
+    states = log.messages["/pushlab/state"]
+    force = np.array([s["push_force_n"] for s in states])
+    held_s = np.diff([s["time_s"] for s in states])  # each sample's force acts until the next
+    assert np.linalg.norm(force[:-1], axis=1) @ held_s == pytest.approx(push["impulse_kgms"])
 
 
 def test_com_velocity_matches_finite_difference_at_push_end(recovered: tuple) -> None:
@@ -109,7 +110,7 @@ def test_com_velocity_matches_finite_difference_at_push_end(recovered: tuple) ->
     assert np.linalg.norm(v_fd[:2] - v_log[:2]) < 0.03 * np.linalg.norm(v_log[:2])
 
 
-def test_one_state_per_step_at_sim_time(recovered: tuple) -> None:
+def test_one_state_per_sample_at_sim_time(recovered: tuple) -> None:
     res, _, log = recovered
     states = log.messages["/pushlab/state"]
     assert len(states) == res.episode.n_steps
@@ -122,7 +123,7 @@ def test_one_state_per_step_at_sim_time(recovered: tuple) -> None:
 
 def test_six_second_trial_is_under_10_mb(recovered: tuple) -> None:
     res, path, _ = recovered
-    assert res.episode.time_s[-1] >= 6.0 - 2 * res.episode.info.timestep_s
+    assert res.episode.time_s[-1] >= 6.0 - 2 * res.episode.info.control_period_s
     assert path.stat().st_size < MAX_BYTES
 
 

@@ -16,6 +16,7 @@ import pytest
 from rerun.chunk import RrdReader
 from rerun.components import FillMode
 
+from pushlab.log.balance import drawn_steps
 from pushlab.log.geometry import inside_body, shapes
 from pushlab.log.push_arrow import PUSH_GAP_M
 from pushlab.log.rerun_log import SPATIAL_RATE_HZ, recording_name, rrd_entity_paths, write_rrd
@@ -119,7 +120,7 @@ def test_com_marker_is_the_ground_projection(rrd: tuple) -> None:
     res, path = rrd
     ep = res.episode
     marks = np.array([row[0] for row in _rows(path, "/world/com", "Points3D:positions")])
-    steps = np.arange(0, ep.n_steps, round(1 / (SPATIAL_RATE_HZ * ep.info.timestep_s)))
+    steps = drawn_steps(ep, SPATIAL_RATE_HZ)
     assert marks[:, :2] == pytest.approx(ep.com_m[steps, :2], abs=1e-5)
     assert marks[:, 2] == pytest.approx(MARKER_Z_M["com"])
     follow = np.array([row[0] for row in _rows(path, "/world/follow",

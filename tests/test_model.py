@@ -20,14 +20,17 @@ def test_thirty_internal_hinges_one_free_root(model: mujoco.MjModel) -> None:
     assert len(N.JOINTS) == 30 and len(set(N.JOINT_NAMES)) == 30
 
 
-def test_one_torque_motor_per_joint_within_human_limits(model: mujoco.MjModel) -> None:
+def test_one_servo_per_joint_within_human_limits(model: mujoco.MjModel) -> None:
+    """A torque motor with the joint's PD as its bias, the total clamped to the limit."""
     assert model.nu == 30
     for j in N.JOINTS:
         act = model.actuator(j.name)
         assert model.jnt_type[act.trnid[0]] == mujoco.mjtJoint.mjJNT_HINGE
         assert model.joint(act.trnid[0]).name == j.name
-        assert act.gear[0] == 1.0 and act.biastype == mujoco.mjtBias.mjBIAS_NONE
-        assert act.ctrlrange[0] == -j.torque_limit_nm and act.ctrlrange[1] == j.torque_limit_nm
+        assert act.gear[0] == 1.0 and act.biastype == mujoco.mjtBias.mjBIAS_AFFINE
+        assert list(act.biasprm[:3]) == [0.0, -j.kp_nm_per_rad, -j.kd_nms_per_rad]
+        assert act.forcerange[0] == -j.torque_limit_nm and act.forcerange[1] == j.torque_limit_nm
+        assert not act.ctrllimited
         assert 0 < j.torque_limit_nm <= 300
 
 

@@ -45,10 +45,11 @@ def test_the_verdict_waits_for_the_last_push() -> None:
     spec = TrialSpec("ankle", PushSpec(0.0, 25.0), settle_s=0.6, also_push=(second,))
     result = run_trial(spec)
     ep = result.episode
-    assert ep.time_s[-1] >= second.end_s + 0.6 - 2e-3
+    assert ep.time_s[-1] >= second.end_s + 0.6 - 2 * ep.info.control_period_s
     during = (ep.time_s > second.start_s + 2e-3) & (ep.time_s < second.end_s - 2e-3)
     assert np.allclose(ep.push_force_n[during][:, 1], 50.0)
-    assert ep.com_vel_mps[np.searchsorted(ep.time_s, second.end_s), 1] > 0.05
+    felt_mps = ep.com_vel_mps[np.searchsorted(ep.time_s, second.end_s), 1]
+    assert felt_mps > 0.25 * second.impulse_kgms / ep.info.total_mass_kg  # the ankles resist the rest
     pushes = result.record["pushes"]
     assert [p["start_s"] for p in pushes] == [0.2, 1.0] and pushes[1]["direction_deg"] == 90.0
     assert result.record["direction_deg"] == 0.0 and result.record["impulse_kgms"] == 5.0

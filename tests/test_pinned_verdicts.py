@@ -3,13 +3,16 @@ Table I edge and of each strategy's own forward (or sideways, backward) edge.
 
 The pins are the verdicts (recovered, failure reason, and the steps taken where they are
 part of the verdict: a success, or a failure for the wrong step count) these trials had
-when the set was chosen (commit daf62e0, before the trial loop was made faster; the
-multi-step strategies' at their first commit on main, 1e8b537). A change
-that is meant to leave the numerics alone must keep every one; a change that moves the
-numerics and flips one must say so, with Table I, the domains and the verification map
-measured again. Table I's three edges are the last pair its bisection evaluated
-(``pushlab table1``: ``mixed`` at 0, -90 and 180 deg; the max push recovered and a failure
-within 1 kg m/s above it). Run on two worker processes (the campaign engine's pool).
+when the servo loop came (a strategy asked for torques every 10 ms, every 2 ms while
+stepping, docs/performance.md "The control rate"); the loop before it, which asked every
+physics step, kept its own set of 26 pins from daf62e0 to then, and the ``control-1khz``
+variant of the servo loop still keeps those. A change that is meant to leave the numerics
+alone must keep every one; a change that moves the numerics and flips one must say so,
+with Table I, the domains and the verification map measured again. Each edge is the last
+pair a 1 kg m/s bisection evaluated (Table I's: ``mixed`` at 0, -90 and 180 deg; the max
+push recovered and a failure within 1 kg m/s above it); ``multi-step`` is not monotone
+forward, so its pins are the impulses around its largest recovery. Run on two worker
+processes (the campaign engine's pool).
 """
 
 from __future__ import annotations
@@ -23,31 +26,32 @@ from pushlab.trials.spec import TrialSpec
 PINNED: tuple[tuple[str, float, float, bool, str | None, int | None], ...] = (
     # strategy, direction [deg], impulse [kg m/s], recovered, failure reason, steps taken
     # (None: not part of the verdict, the touchdowns of a fall)
-    ("mixed", 0.0, 71.875, True, None, 2),           # Table I forward
-    ("mixed", 0.0, 72.5, False, "pelvis_low", None),
+    ("mixed", 0.0, 68.125, True, None, 2),           # Table I forward
+    ("mixed", 0.0, 68.75, False, "pelvis_low", None),
     ("mixed", -90.0, 70.0, True, None, 3),           # Table I sideways
     ("mixed", -90.0, 70.625, False, "pelvis_low", None),
-    ("mixed", 180.0, 50.625, True, None, 2),         # Table I backward
-    ("mixed", 180.0, 51.25, False, "pelvis_low", None),
+    ("mixed", 180.0, 50.0, True, None, 2),           # Table I backward
+    ("mixed", 180.0, 50.625, False, "pelvis_low", None),
     ("mixed-oracle", 0.0, 40.0, True, None, 1),
-    ("stance", -90.0, 35.0, True, None, 0),
-    ("stance", -90.0, 36.25, False, "stepped", None),
-    ("ankle", 0.0, 25.625, True, None, 0),
-    ("ankle", 0.0, 27.0, False, "pelvis_low", None),
+    ("stance", -90.0, 36.875, True, None, 0),
+    ("stance", -90.0, 37.5, False, "stepped", None),
+    ("ankle", 0.0, 25.0, True, None, 0),
+    ("ankle", 0.0, 25.625, False, "pelvis_low", None),
     ("hip", 0.0, 31.25, True, None, 0),
-    ("hip", 0.0, 32.5, False, "pelvis_low", None),
-    ("single-step", 0.0, 62.5, True, None, 1),
-    ("single-step", 0.0, 64.0, False, "wrong_step_count", 2),
-    ("double-step", 180.0, 51.25, False, "pelvis_low", None),
-    ("double-step", 180.0, 53.0, True, None, 2),
+    ("hip", 0.0, 31.875, False, "pelvis_low", None),
+    ("single-step", 0.0, 70.0, True, None, 1),
+    ("single-step", 0.0, 70.625, False, "pelvis_low", None),
+    ("double-step", 180.0, 11.25, True, None, 2),    # below it, one step is enough
+    ("double-step", 180.0, 11.875, False, "wrong_step_count", 3),
     ("crossover", -90.0, 70.0, True, None, 3),
-    ("crossover", -90.0, 71.0, False, "pelvis_low", None),
-    ("ppo", 0.0, 21.875, True, None, 0),
-    ("ppo", 0.0, 25.0, False, "pelvis_low", None),
+    ("crossover", -90.0, 70.625, False, "pelvis_low", None),
+    ("ppo", 0.0, 23.75, True, None, 0),
+    ("ppo", 0.0, 24.375, False, "pelvis_low", None),
     ("none", 0.0, 5.0, False, "pelvis_low", None),
-    ("multi-step", 0.0, 78.75, True, None, 9),       # its forward max (pinned at 1e8b537)
-    ("multi-step", 0.0, 80.0, False, "pelvis_low", None),
-    ("multi-step-regulated", 0.0, 40.0, True, None, 5),
+    ("multi-step", 0.0, 60.0, False, "pelvis_low", None),
+    ("multi-step", 0.0, 85.0, True, None, 14),       # issue 30's 85 kg m/s
+    ("multi-step", 0.0, 90.0, False, "pelvis_low", None),
+    ("multi-step-regulated", 0.0, 40.0, True, None, 4),
     ("multi-step-regulated", 0.0, 60.0, False, "pelvis_low", None),
 )
 

@@ -56,16 +56,19 @@ def test_zero_action_holds_the_stance_small_push_recovered_huge_one_not() -> Non
 
 def test_torque_mode_applies_the_action_as_joint_torques() -> None:
     """``action_mode="torque"``: the action space is the actuators' limits, the action is
-    what MuJoCo gets as ctrl, and the effort term is of the torques over their limits."""
-    env = PushRecoveryEnv(action_mode="torque", settle_s=0.5, push_start_range_s=(0.2, 0.2))
-    limit = env.model.actuator_ctrlrange[:, 1]
+    the servo's torque at the control instant (its command, :func:`servo.command`), and
+    the effort term is of the torques over their limits."""
+    env = PushRecoveryEnv(action_mode="torque", settle_s=0.5, push_start_range_s=(0.2, 0.2),
+                          control_dt_s=0.01)
+    limit = env.model.actuator_forcerange[:, 1]
     assert np.array_equal(env.action_space.high, limit.astype(np.float32))
     env.reset(seed=1)
     action = 0.5 * env.action_space.high
     action[0] = 10 * limit[0]  # beyond its limit: clipped
+    q, qdot = env.state.q.copy(), env.state.qdot.copy()
     _, reward, _, _, info = env.step(action)
     applied = np.clip(action, -limit, limit)
-    assert np.array_equal(env.data.ctrl, applied)
+    assert np.array_equal(env.data.ctrl, applied + env.ix.kp * q + env.ix.kd * qdot)
     assert info["reward_terms"]["effort"] == pytest.approx(-0.01 * float(np.sum((applied / limit) ** 2)))
     assert reward == pytest.approx(sum(info["reward_terms"].values()))
     with pytest.raises(ValueError, match="action_mode"):

@@ -99,7 +99,7 @@ def test_cli_trial_with_the_shipped_policy_recovers_a_small_push() -> None:
 def test_strategy_in_the_trial_loop_follows_the_environment_bit_for_bit(
         direction_deg: float, impulse_kgms: float) -> None:
     """The same push and policy: the env's state after every control step equals the
-    trial's recorded state at that physics step, and the verdicts agree."""
+    trial's recorded sample at that physics step, and the verdicts agree."""
     push = PushSpec(direction_deg, impulse_kgms / 0.2, 0.2)
     policy = MLPPolicy.load(DEFAULT_POLICY_DIR)
     env = PushRecoveryEnv(settle_s=2.0, action_scale_rad=policy.action_scale_rad,
@@ -116,10 +116,12 @@ def test_strategy_in_the_trial_loop_follows_the_environment_bit_for_bit(
             break
     result = run_trial(TrialSpec("ppo", push, settle_s=2.0))
     episode = result.episode
-    compared = [k for k in states if k < episode.n_steps]
+    first_step, _ = episode.held_steps()
+    sample_at = {int(k): i for i, k in enumerate(first_step)}
+    compared = [k for k in states if k in sample_at]
     assert moved and len(compared) > 20
     for k in compared:
-        assert np.array_equal(states[k], episode.qpos[k]), f"diverged at step {k}"
+        assert np.array_equal(states[k], episode.qpos[sample_at[k]]), f"diverged at step {k}"
     assert result.record["recovered"] == (truncated and info["recovered"])
 
 

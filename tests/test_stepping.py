@@ -118,9 +118,10 @@ def test_the_double_step_brings_the_trailing_foot_beside_the_front_one(searched_
     assert episode.com_m[-1, 2] - crouched_m > (standing_m - crouched_m) / 3
 
 
-SIDEWAYS_KGMS = 40.0
-"""Beyond the hip strategy's sideways max (40.6 kg m/s at -90°, below it here only by the
-bisection's step) and the quiet double step's (none above it)."""
+SIDEWAYS_KGMS = 43.0
+"""Beyond the hip strategy's sideways max (41.3 kg m/s at -90°) and the quiet double step's
+(none above it); the middle of 42-44, where these controls catch (36-38 recover with a slow
+trailing step, 40 takes a third, 46 falls; measured with the servo loop, docs/lab-notes.md)."""
 
 
 @pytest.mark.parametrize("direction_deg", [-90.0, 90.0])
@@ -154,8 +155,10 @@ def test_the_double_step_catches_a_sideways_fall_beyond_the_capture_point(direct
             assert ours["position_m"][1] == pytest.approx(-theirs["position_m"][1], abs=0.02)
 
 
-BACKWARD_KGMS = 46.0
-"""Beyond the single step's backward max (30.0 kg m/s) and every in-place strategy's (13.1)."""
+BACKWARD_KGMS = 49.0
+"""Beyond the single step's backward max (30.0 kg m/s) and every in-place strategy's (13.1);
+the middle of 48-50, where these controls catch with two steps (40-44 shuffle a third or fall;
+measured with the servo loop, docs/lab-notes.md)."""
 
 
 def test_a_backward_catch_lands_beyond_the_capture_point() -> None:

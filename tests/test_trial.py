@@ -81,11 +81,14 @@ def test_huge_push_is_not_recovered_in_any_direction(direction_deg: float) -> No
 
 
 def test_the_push_delivers_force_times_duration(small) -> None:
+    """Every physics step counted (the Episode samples each control period, the push acts
+    on every step); the samples see the force from its start to its last period."""
     ep = small.episode
-    delivered = ep.push_force_n.sum(axis=0) * ep.info.timestep_s
-    assert delivered == pytest.approx([5.0, 0.0, 0.0], abs=1e-9)
+    assert ep.push_impulse_kgms == pytest.approx(5.0, abs=1e-9)
+    assert small.record["delivered_impulse_kgms"] == pytest.approx(5.0, abs=1e-9)
     on = np.flatnonzero(ep.push_force_n[:, 0] > 0)
-    assert ep.time_s[on[0]] == pytest.approx(0.2) and ep.time_s[on[-1]] == pytest.approx(0.399)
+    period_s = ep.info.control_period_s
+    assert ep.time_s[on[0]] == pytest.approx(0.2) and ep.time_s[on[-1]] == pytest.approx(0.4 - period_s)
 
 
 def test_com_velocity_at_push_end_is_close_to_impulse_over_mass(small) -> None:

@@ -52,6 +52,8 @@ class StanceController:
     name = "stance"
     in_place = True
     required_steps: int | None = None
+    control_period_s: float | None = None
+    """The model's control period (:mod:`pushlab.sim.servo`)."""
 
     def __init__(self, q_stance: np.ndarray) -> None:
         self.q_desired = np.asarray(q_stance, dtype=float).copy()

@@ -61,6 +61,10 @@ class MixedStrategy:
     def phase(self) -> str:
         return self.current.phase if self.picked is None else f"{self.picked}:{self.current.phase}"
 
+    @property
+    def control_period_s(self) -> float | None:
+        return self.current.control_period_s
+
     def observe_push(self, push: PushSpec) -> None:
         """Oracle mode only: the push's horizontal force [N] (trial loop, before the push)."""
         angle = np.radians(push.direction_deg)

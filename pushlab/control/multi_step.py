@@ -62,6 +62,8 @@ from pushlab.control.torso import pelvis_yaw
 from pushlab.model import names as N
 from pushlab.model.params import HumanoidParams
 from pushlab.sim import queries as Q
+from pushlab.sim import servo
+from pushlab.sim.loop import held_steps, next_control_step
 from pushlab.sim.state import SimState
 
 WALK_PCG = "walk"
@@ -343,21 +345,27 @@ def rear_soles_inside_m(state: SimState, point_xy: np.ndarray) -> float:
 
 
 def _run_preview(state: SimState, strategy: MultiStepStrategy, touchdowns: int) -> np.ndarray:
-    """Step a copy of ``state``'s MjData with ``strategy`` (the trial loop's order:
-    torques, ``mj_step2``, contacts, ``mj_step1``) until it has landed its ``touchdowns``-th
-    step or PREVIEW_MAX_S passed; the up-vector RV then."""
-    model = state.model
+    """Step a copy of ``state``'s MjData with ``strategy`` (the trial loop's order per
+    control period: torques, ``mj_step2``, contacts, the servo's hold, ``mj_step1``) until it
+    has landed its ``touchdowns``-th step or PREVIEW_MAX_S passed; the up-vector RV then."""
+    model, ix = state.model, state.ix
     data = copy.copy(state.data)
     data.xfrc_applied[:] = 0.0
-    twin = SimState(model, data, state.ix, None if state.foot_load_n is None else state.foot_load_n.copy())
+    twin = SimState(model, data, ix, None if state.foot_load_n is None else state.foot_load_n.copy())
     end_s = state.time_s + PREVIEW_MAX_S
+    dt, period = model.opt.timestep, ix.control_period_steps
+    sensed_k = round(data.time / dt)
     while True:
-        data.ctrl[:] = strategy.torques(twin)
+        servo.command(data, ix, strategy.torques(twin))
         mujoco.mj_step2(model, data)
-        contacts = Q.ground_contacts(data, state.ix)
-        twin.sense_contacts(contacts[0], contacts[2])
+        k = round(data.time / dt)
+        contacts = Q.ground_contacts(data, ix)
+        twin.sense_contacts(contacts[0], contacts[2], (k - sensed_k) * dt)
+        sensed_k = k
         if strategy.steps_done >= touchdowns or data.time >= end_s:
             break
+        next_k = next_control_step(k - 1, held_steps(strategy, dt, period), -1, k + period)
+        servo.hold(model, data, ix, next_k - k)
         mujoco.mj_step1(model, data)
         twin.refresh()
     return up_vector_rv(twin, strategy.walk_xy, strategy.quiescent_up_xy)

@@ -14,6 +14,7 @@ class PassiveController:
     name = "none"
     in_place = True
     required_steps: int | None = None
+    control_period_s: float | None = None
 
     @property
     def phase(self) -> str:

@@ -28,6 +28,7 @@ class PPOStrategy:
     name = "ppo"
     in_place = False
     required_steps: int | None = None
+    control_period_s: float | None = None
 
     def __init__(self, q_stance: np.ndarray, policy: str | Path = DEFAULT_POLICY_DIR) -> None:
         self.q_stance = np.asarray(q_stance, dtype=float).copy()
@@ -43,7 +44,7 @@ class PPOStrategy:
         return "ppo" if self.active else "stance"
 
     def reset(self, state: SimState) -> None:
-        self._substeps = max(1, round(self.policy.control_dt_s / state.model.opt.timestep))
+        self._substeps = max(1, round(self.policy.control_dt_s / state.control_period_s))
         self.action = np.zeros(len(self.q_stance))
         self.targets = offset_targets(self.q_stance, self.action, self.policy.action_scale_rad)
         self.active = False

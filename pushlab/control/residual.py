@@ -58,11 +58,15 @@ class ResidualStrategy:
         return self.mixed.phase
 
     @property
+    def control_period_s(self) -> float | None:
+        return self.mixed.control_period_s
+
+    @property
     def picked(self) -> str | None:
         return self.mixed.picked
 
     def reset(self, state: SimState) -> None:
-        self._substeps = max(1, round(self.policy.control_dt_s / state.model.opt.timestep))
+        self._substeps = max(1, round(self.policy.control_dt_s / state.control_period_s))
         self._scale_nm = RESIDUAL_SHARE * state.ix.torque_limit
         self.residual_nm = np.zeros(len(self.q_stance))
         self.active = False

@@ -140,6 +140,13 @@ CATCH_PCG = "catch_step"
 """The same pass taken at once when Phase 2 cannot stop the CoM (:mod:`catch_step`)."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
 TABLE_STRATEGIES = ("single-step", "double-step")
+STEPPING_CONTROL_PERIOD_S = 0.002
+"""The control period while a step is being taken, up to BETA3_S into Phase 3 (500 Hz;
+the model's 100 Hz otherwise, :mod:`pushlab.sim.servo`). The swing's world-frame hip
+servo, its torque cap and the β2-ramped gains are not the joint PD the servo holds with:
+``mixed``'s Table I maxima were 69.4 / 70.0 / 50.6 kg m/s at 2 ms, 65.6 / 64.4 / 43.8 at
+5 ms and 39.4 / 66.9 / 41.9 at 10 ms against 71.9 / 70.0 / 50.6 at 1 ms
+(docs/performance.md)."""
 """The stepping strategies whose first step's controls come from a control table, by
 number of steps (one, two): the ones ``pushlab search-steps`` and ``pushlab refine`` make
 tables for."""
@@ -186,6 +193,8 @@ class SteppingStrategy(StanceController):
         self.touchdown_com_z_m = 0.0
         self.standing_com_z_m = 0.0
         self.upright_start_s = 0.0
+        self._upright_done_s = np.inf
+        self._now_s = 0.0
         self.swing_base = self.q_desired.copy()
         self.upright_from = self.q_desired.copy()
         self.upright_to = self.q_desired.copy()
@@ -347,6 +356,7 @@ class SteppingStrategy(StanceController):
         if self._centre_between_soles():
             self.com_to = 0.5 * (trailing.shift_goal_xy(state, 0) + trailing.shift_goal_xy(state, 1))
         self.upright_start_s = state.time_s
+        self._upright_done_s = state.time_s + BETA3_S
         self._phase = "upright"
         self._events.append(("upright", {}))
 
@@ -362,8 +372,16 @@ class SteppingStrategy(StanceController):
         limit."""
         return self.steps_done > 1
 
+    @property
+    def control_period_s(self) -> float | None:
+        """STEPPING_CONTROL_PERIOD_S from the reaction until BETA3_S into Phase 3, then the
+        model's period."""
+        settled = self._phase == "upright" and self._upright_done_s <= self._now_s
+        return None if settled else STEPPING_CONTROL_PERIOD_S
+
     # -- torques --------------------------------------------------------------------------
     def torques(self, state: SimState) -> np.ndarray:
+        self._now_s = state.time_s
         if not self.active:
             return super().torques(state)
         self._advance(state)

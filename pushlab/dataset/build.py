@@ -70,7 +70,7 @@ class EpisodeSink:
         frames = episode_frames(result.episode, result.spec, self.fps, list(self.feats))
         write_shard(Path(self.directory), result.spec.trial_id, frames,
                     {"trial_id": result.spec.trial_id, "spec": result.spec.to_dict(),
-                     "record": result.record, "physics_steps": result.episode.n_steps})
+                     "record": result.record, "physics_steps": result.episode.n_physics_steps})
 
 
 def _resimulate(job: tuple[TrialSpec, EpisodeSink]) -> str:

@@ -1,23 +1,25 @@
 """Frames of a finished trial at a dataset's rate: what a learner sees, does and is paid.
 
-A trial records every physics step (1 kHz, :class:`pushlab.sim.episode.Episode`); a dataset
-at ``fps`` keeps every ``d``-th step (the decimation ``d = physics rate / fps``, 20 at the
-default 50 Hz, the learning environment's control rate). Frame ``i`` is the transition from
-the state at step ``i d`` to the state at step ``(i + 1) d``: its observation and action are
-read at the first, its reward and done flags after the second, as
-:meth:`pushlab.rl.env.PushRecoveryEnv.step` reads them. A trial of ``n`` recorded steps
-gives ``(n - 1) // d`` frames, or fewer when it falls: the last frame is the transition in
-which the fall happens (``next.terminated``), as the environment ends an episode there;
-otherwise the last frame is ``next.truncated`` (the time limit).
+A trial records one sample per control period (:class:`pushlab.sim.episode.Episode`: every
+10 ms, every 2 ms while a step is taken); a dataset at ``fps`` keeps the sample at each tick
+of its clock (``fps`` divides the 100 Hz control rate, so a sample lies on every tick; the
+default 50 Hz is the learning environment's control rate). Frame ``i`` is the transition from
+the state at tick ``i`` to the state at tick ``i + 1``: its observation and action are read
+at the first, its reward and done flags after the second, as
+:meth:`pushlab.rl.env.PushRecoveryEnv.step` reads them. A trial gives one frame per whole
+tick interval, or fewer when it falls: the last frame is the transition in which the fall
+happens (``next.terminated``), as the environment ends an episode there; otherwise the last
+frame is ``next.truncated`` (the time limit).
 
 The observation is :func:`pushlab.control.offset_pd.observation` (the environment's and the
 ``ppo`` strategy's), rebuilt from the recorded ``qpos``/``qvel`` by forward kinematics and
 collision on the same model, which is what the strategy read after ``mj_step1``.
-``action`` is the joint torque applied at the frame's step (the controller's, within the
-actuator limits; torques change every physics step, the frame holds that step's). Where the
-strategy acts through the environment (``ppo``) ``action.env`` is its action in [-1, 1]
-(the offsets of the stance PD targets); the environment's action of a dataset is that, or
-else the torques (``PushRecoveryEnv(action_mode="torque")``). The reward is
+``action`` is the joint torque applied at the frame's sample (the controller's, within the
+actuator limits, which the servo then follows through the joint PD until the next control
+instant, :mod:`pushlab.sim.servo`). Where the strategy acts through the environment
+(``ppo``) ``action.env`` is its action in [-1, 1] (the offsets of the stance PD targets);
+the environment's action of a dataset is that, or else the torques
+(``PushRecoveryEnv(action_mode="torque")``). The reward is
 :func:`pushlab.rl.reward.reward_terms` of the frame's transition with that action.
 """
 
@@ -121,17 +123,33 @@ class EpisodeFrames:
 
 
 @lru_cache(maxsize=8)
+def sample_rate_hz(variant: str) -> int:
+    """Episode samples per second of a model variant (its control rate)."""
+    model = load(variant)[0]
+    return round(1.0 / (model.opt.timestep * ModelIndex.of(model).control_period_steps))
+
+
+def decimation(fps: int, variant: str) -> int:
+    """Physics steps per frame; ``ValueError`` naming ``fps`` unless it divides the
+    variant's control rate (every tick then falls on a sample)."""
+    rate = sample_rate_hz(variant)
+    if fps < 1 or fps > rate or rate % fps:
+        raise ValueError(f"--fps: {fps} does not divide the control rate of {rate} Hz")
+    return physics_rate_hz(variant) // fps
+
+
+@lru_cache(maxsize=8)
 def physics_rate_hz(variant: str) -> int:
     """Physics steps per second of a model variant."""
     return round(1.0 / load(variant)[0].opt.timestep)
 
 
-def decimation(fps: int, variant: str) -> int:
-    """Physics steps per frame; ``ValueError`` naming ``fps`` unless it divides the rate."""
-    rate = physics_rate_hz(variant)
-    if fps < 1 or fps > rate or rate % fps:
-        raise ValueError(f"--fps: {fps} does not divide the physics rate of {rate} Hz")
-    return rate // fps
+def frame_samples(ep: Episode, fps: int) -> np.ndarray:
+    """The sample at (or last before) each tick of a ``fps`` clock from time 0 to the
+    Episode's last sample."""
+    ticks = np.arange(0.0, ep.time_s[-1] + 0.5 / fps, 1.0 / fps)
+    ticks = ticks[ticks <= ep.time_s[-1] + 1e-9]
+    return (np.searchsorted(ep.time_s, ticks + 1e-9, side="right") - 1).clip(0)
 
 
 def fall_step(ep: Episode) -> int | None:
@@ -166,31 +184,32 @@ class _Kinematics:
 
 
 def _ppo_actions(spec: TrialSpec, kin: _Kinematics, steps: np.ndarray) -> np.ndarray:
-    """The ``ppo`` strategy's action held at each step: the policy of the observation at its
-    last tick (every ``control_dt_s`` from the reaction's start), zero before it; exact for a
-    policy without internal state (the shipped MLP)."""
+    """The ``ppo`` strategy's action held at each sample: the policy of the observation at
+    its last tick (every ``control_dt_s`` from the reaction's start), zero before it; exact
+    for a policy without internal state (the shipped MLP)."""
     policy = load_policy(spec.options.get("policy", DEFAULT_POLICY_DIR))
-    dt = kin.model.opt.timestep
-    every = max(1, round(policy.control_dt_s / dt))
-    start = int(np.ceil(spec.reaction_s / dt - 0.5 - 1e-9))
+    t = kin.ep.time_s
+    start = int(np.searchsorted(t, spec.reaction_s - 0.5 * kin.ep.info.timestep_s))
     out = np.zeros((len(steps), len(kin.q_stance)))
     for i, k in enumerate(steps.tolist()):
         if k >= start:
-            out[i] = policy.act(kin.observation(start + (k - start) // every * every))
+            tick_s = t[start] + (t[k] - t[start] + 1e-9) // policy.control_dt_s * policy.control_dt_s
+            out[i] = policy.act(kin.observation(int(np.searchsorted(t, tick_s - 1e-9))))
     return out
 
 
 def episode_frames(ep: Episode, spec: TrialSpec, fps: int, feats: list[Feature]) -> EpisodeFrames:
     """The frames of a trial's Episode at ``fps`` (module doc) with the fields ``feats``."""
-    d = decimation(fps, spec.variant)
-    n = (ep.n_steps - 1) // d
+    decimation(fps, spec.variant)
+    ticks = frame_samples(ep, fps)
+    n = len(ticks) - 1
     fell = fall_step(ep)
     if fell is not None:
-        n = min(n, fell // d + 1)
-    steps = np.arange(n + 1) * d  # the frames' first steps, then the step after the last frame
+        n = min(n, int(np.searchsorted(ticks, fell, side="right")))
+    steps = ticks[:n + 1]  # the frames' first samples, then the sample after the last frame
     kin = _Kinematics(ep, spec.variant)
-    limit = kin.model.actuator_ctrlrange
-    torque = np.clip(ep.ctrl[steps], limit[:, 0], limit[:, 1])
+    limit = kin.model.actuator_forcerange
+    torque = np.clip(ep.torque_nm[steps], limit[:, 0], limit[:, 1])
     names = {f.name for f in feats}
     state: dict[str, np.ndarray] = {
         "observation.state": np.array([kin.observation(k) for k in steps.tolist()], dtype=np.float32),

@@ -23,6 +23,9 @@ RESULTS_DIR = "docs/results"
 STEP_TABLES = ("policies/single-step.json", "policies/double-step.json")
 MIXED_INPUTS = ("policies/domains.json", *STEP_TABLES)
 PPO_INPUTS = ("policies/ppo/policy.json", "policies/ppo/policy.safetensors")
+PHYSICS = ("pushlab/model/params.py", "pushlab/model/builder.py", "pushlab/sim/loop.py",
+           "pushlab/sim/servo.py")
+"""The model and the trial loop: every measurement that runs trials depends on them."""
 
 
 def _campaign_rows(out_dir: Path, columns: tuple[str, ...]) -> dict:
@@ -53,23 +56,28 @@ CAMPAIGN_COLUMNS = ("model_variant", "direction_deg", "force_n", "impulse_kgms",
                     "failure_reason", "steps_taken", "picked_strategy")
 
 MEASUREMENTS: dict[str, Measurement] = {
-    "table1": Measurement(("table1", "--workers", "2", "--json"), ("configs/table1.yaml", *MIXED_INPUTS)),
-    "compare": Measurement(("compare", "--workers", "2", "--json"), (*MIXED_INPUTS, *PPO_INPUTS)),
-    "robustness": Measurement(("robustness", "--workers", "2", "--json"), ("policies/single-step.json",)),
+    "table1": Measurement(("table1", "--workers", "2", "--json"),
+                          ("configs/table1.yaml", *MIXED_INPUTS, *PHYSICS)),
+    "compare": Measurement(("compare", "--workers", "2", "--json"), (*MIXED_INPUTS, *PPO_INPUTS, *PHYSICS)),
+    "robustness": Measurement(("robustness", "--workers", "2", "--json"),
+                              ("policies/single-step.json", *PHYSICS)),
     "verify_mixed": Measurement(
         ("campaign", "configs/verify_mixed.yaml", "--out", "{out}", "--workers", "2", "--json"),
-        ("configs/verify_mixed.yaml", *MIXED_INPUTS), CAMPAIGN_COLUMNS, "out/verify"),
+        ("configs/verify_mixed.yaml", *MIXED_INPUTS, *PHYSICS), CAMPAIGN_COLUMNS, "out/verify"),
     "robustness_crossover": Measurement(
         ("campaign", "configs/robustness_crossover.yaml", "--out", "{out}", "--workers", "2", "--json"),
-        ("configs/robustness_crossover.yaml", "configs/pcg/crossover_step.yaml"), CAMPAIGN_COLUMNS,
+        ("configs/robustness_crossover.yaml", "configs/pcg/crossover_step.yaml", *PHYSICS), CAMPAIGN_COLUMNS,
         "out/robustness_crossover"),
+    "control_rate_1khz": Measurement(
+        ("maxpush", "--strategy", "mixed", "--directions", "0,-90,180", "--variant", "control-1khz",
+         "--workers", "2", "--json"), (*MIXED_INPUTS, *PHYSICS)),
     "limits": Measurement(("limits", "--json")),
     "sagittal_bound": Measurement(("sagittal-bound", "--json")),
-    "model": Measurement(("model", "--json")),
-    "bench": Measurement(("bench", "--all", "--json")),
-    "bench_env": Measurement(("bench", "--env", "--json")),
+    "model": Measurement(("model", "--json"), PHYSICS[:2]),
+    "bench": Measurement(("bench", "--all", "--json"), PHYSICS),
+    "bench_env": Measurement(("bench", "--env", "--json"), PHYSICS),
     "dataset_cost": Measurement(("dataset", "bench", "datasets/mixed-demos-small.yaml", "--repeats", "2",
-                                 "--trials", "5", "--json"), ("datasets/mixed-demos-small.yaml",)),
+                                 "--trials", "5", "--json"), ("datasets/mixed-demos-small.yaml", *PHYSICS)),
 }
 """The measurements behind the docs' tables, by results file name (``docs/results/NAME.json``)."""
 

@@ -429,8 +429,19 @@ def bench(src: Sources) -> str:
         f"env steps/s, physics ratio {env['ratio']:.3f}. " + _made_with(src, "bench", "bench_env").strip())
 
 
+def control_rate(src: Sources) -> str:
+    """``mixed``'s Table I maxima at the default control rate and at every physics step."""
+    default = {r["direction_deg"]: r["max_impulse_kgms"] for r in _table1_rows(src)}
+    fine = {r["direction_deg"]: r["max_impulse_kgms"] for r in src.output("control_rate_1khz")}
+    directions = sorted(default, key=abs)
+    rows = [["10 ms, 2 ms while stepping (default)", *[_num(default[d]) for d in directions]],
+            ["1 ms (`control-1khz`)", *[_num(fine[d]) for d in directions]]]
+    return table(["control period", *[f"ΔP at {_deg(d)} [kg m/s]" for d in directions]], rows,
+                 [False, *[True] * len(directions)]) + _made_with(src, "table1", "control_rate_1khz")
+
+
 TABLES: dict[str, Callable[[Sources], str]] = {f.__name__: f for f in (
-    bench,
+    bench, control_rate,
     table1, table1_paper, table1_bounds, compare_maxpush, compare, in_place, limits, sagittal_bound, domains,
     single_step_samples, double_step_samples, robustness, robustness_crossover, verify_mixed,
     paper_parameters, verdict, strategies, model_summary, model_joints, model_bodies, variants, ppo_policy)}

@@ -104,6 +104,10 @@ def _balance(ep: Episode, steps: np.ndarray) -> Balance:
 
 
 def drawn_steps(ep: Episode, rate_hz: float) -> np.ndarray:
-    """Physics steps decimated to ``rate_hz`` (the first step always included)."""
-    every = max(1, round(1.0 / (rate_hz * ep.info.timestep_s)))
-    return np.arange(0, ep.n_steps, every)
+    """Samples at ``rate_hz`` in time: the first at or after each tick of that clock from
+    the first sample (always included); all of them where they are sparser."""
+    t = ep.time_s
+    if len(t) == 0:
+        return np.zeros(0, dtype=int)
+    ticks = np.arange(t[0], t[-1] + 0.5 / rate_hz, 1.0 / rate_hz)
+    return np.unique(np.searchsorted(t, ticks - 1e-9).clip(0, len(t) - 1))

@@ -205,7 +205,7 @@ def _plot_messages(result: TrialResult, steps: np.ndarray, margin_m: np.ndarray)
     margin = [None if not math.isfinite(m) else round(m, _DP) for m in margin_m.tolist()]
     left, right = _floats(feet[steps], _DP_FORCE).T.tolist()
     groups = torque_groups(result.spec.variant)
-    tau = _floats(ep.ctrl[steps], _DP_FORCE).tolist()
+    tau = _floats(ep.torque_nm[steps], _DP_FORCE).tolist()
     for i, k in enumerate(steps.tolist()):
         t = float(ep.time_s[k])
         yield F.ns(t), "/plots", {

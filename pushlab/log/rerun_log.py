@@ -199,7 +199,7 @@ def _log_plots(rec: rr.RecordingStream, result: TrialResult, bal: Balance) -> No
     for group, joints in torque_groups(result.spec.variant).items():
         path = f"{B.PLOT_TORQUE}/{group}"
         rec.log(path, rr.SeriesLines(names=[n for n, _ in joints]), static=True)
-        tau = ep.ctrl[:, [a for _, a in joints]]
+        tau = ep.torque_nm[:, [a for _, a in joints]]
         rec.send_columns(path, [rr.TimeColumn(TIMELINE, duration=t)], rr.Scalars.columns(
             scalars=tau.ravel()).partition(np.full(ep.n_steps, len(joints))), strict=True)
 

@@ -75,7 +75,7 @@ class _Builder:
         self.spec.compiler.degree = False
         opt = self.spec.option
         opt.timestep = p.timestep_s
-        opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
         opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if p.elliptic_cones else mujoco.mjtCone.mjCONE_PYRAMIDAL
         opt.impratio = p.contact_impratio
         self._joint_defs = {j.name: j for j in N.JOINTS}
@@ -200,16 +200,31 @@ class _Builder:
                   (toe_len / 2, 0, -_SOLE_THICKNESS_M / 4))
 
 
+CONTROL_PERIOD_NUMERIC = "control_period_s"
+"""The model's numeric holding ``HumanoidParams.control_period_s``."""
+
+
 def build_spec(params: HumanoidParams) -> mujoco.MjSpec:
-    """The humanoid as an (uncompiled) ``MjSpec``, with one torque actuator per joint."""
+    """The humanoid as an (uncompiled) ``MjSpec``, with one servo actuator per joint: a
+    torque motor with the joint's PD as its bias, ``force = ctrl - kp q - kd q̇`` clamped to
+    the torque limit (:mod:`pushlab.sim.servo`), and the control period as the numeric
+    :data:`CONTROL_PERIOD_NUMERIC`."""
+    steps = params.control_period_s / params.timestep_s
+    if params.control_period_s <= 0 or abs(steps - round(steps)) > 1e-9:
+        raise ValueError(f"control_period_s must be a whole number of timesteps "
+                         f"({params.timestep_s:g} s), got {params.control_period_s:g}")
     spec = _Builder(params).build()
     for j in N.JOINTS:
         act = spec.add_actuator(name=j.name, target=j.name,
                                 trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_motor()
         act.gear = [1.0, 0, 0, 0, 0, 0]
-        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.ctrlrange = [-j.torque_limit_nm, j.torque_limit_nm]
+        act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        act.biasprm = [0.0, -j.kp_nm_per_rad, -j.kd_nms_per_rad] + [0.0] * 7
+        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-j.torque_limit_nm, j.torque_limit_nm]
+    spec.add_numeric(name=CONTROL_PERIOD_NUMERIC, data=[params.control_period_s])
     return spec
 
 

@@ -37,6 +37,10 @@ class HumanoidParams:
     tangential/normal (mu = 0.9). The ``no-creep`` variant (elliptic, 10) holds that sole to
     0.23 mm."""
     timestep_s: float = 0.001
+    control_period_s: float = 0.01
+    """How often a strategy is asked for torques (100 Hz); between updates the joint servo
+    runs the PD in MuJoCo at the physics rate (:mod:`pushlab.sim.servo`). A whole number of
+    timesteps; the verdicts' convergence in it is in docs/performance.md."""
     armature_kgm2: float = 0.02
     joint_damping_nms: float = 1.0
     limb_mass_scale: float = 1.0
@@ -49,9 +53,10 @@ VARIANTS: dict[str, HumanoidParams] = {
     "limb-mass-90": HumanoidParams(limb_mass_scale=0.90),
     "shank-106": HumanoidParams(length_scale={"shank": 1.06}),
     "no-creep": HumanoidParams(elliptic_cones=True, contact_impratio=10.0),
+    "control-1khz": HumanoidParams(control_period_s=0.001),
 }
 """Named model variants: the paper's Section VI robustness tests (limb mass, shank length)
-and the ``no-creep`` contact model."""
+the ``no-creep`` contact model and ``control-1khz``, the control-rate reference."""
 
 VARIANT_DOCS: dict[str, str] = {
     "nominal": "de Leva male, 1.77 m, 75 kg",
@@ -59,6 +64,7 @@ VARIANT_DOCS: dict[str, str] = {
     "limb-mass-90": "every limb segment 10 % lighter",
     "shank-106": "shanks 6 % longer",
     "no-creep": "elliptic friction cones, impratio 10: a loaded sole does not creep inside its cone",
+    "control-1khz": "strategies asked for torques every physics step (the servo's reference)",
 }
 
 

@@ -19,17 +19,20 @@ ENV_PUSHES: tuple[tuple[float, float], ...] = ((0.0, 20.0), (-90.0, 30.0), (180.
 
 
 class _TapedEnv(PushRecoveryEnv):
-    """The environment, keeping every physics step's torques and thorax wrench."""
+    """The environment, keeping every control period's servo command and physics steps."""
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__(**kwargs)
         self.ctrl: list[np.ndarray] = []
-        self.wrench: list[np.ndarray] = []
+        self.first_step: list[int] = []
+        self.n_steps: list[int] = []
 
     def _end_step(self, command: np.ndarray, mode: str) -> bool:
+        first = self.k
         fallen = super()._end_step(command, mode)
         self.ctrl.append(self.data.ctrl.copy())
-        self.wrench.append(self.data.xfrc_applied[self.ix.thorax_body].copy())
+        self.first_step.append(first)
+        self.n_steps.append(self.k - first)
         return fallen
 
 
@@ -63,9 +66,8 @@ def bench_env(repeats: int = 3,
     for push in pushes:
         plans.append(_run_episode(taped, push, policy))
         ends.append((len(taped.ctrl), taped.data.qpos.copy()))
-    ctrl, wrench = np.array(taped.ctrl), np.array(taped.wrench)
+    ctrl, first, held = np.array(taped.ctrl), np.array(taped.first_step), np.array(taped.n_steps)
     env = PushRecoveryEnv(**options)
-    model, body = env.model, env.ix.thorax_body
     initial = settled_state(env.variant)[0]
     env_s, raw_s, qpos_error = [], [], 0.0
     for _ in range(repeats):
@@ -74,13 +76,14 @@ def bench_env(repeats: int = 3,
             _run_episode(env, push, actions=actions)
         env_s.append(time.perf_counter() - t0)
         seconds, start = 0.0, 0
-        for stop, qpos in ends:
-            dt, qpos_end = replay(model, initial, ctrl[start:stop], wrench[start:stop], body)
+        for push, (stop, qpos) in zip(pushes, ends, strict=True):
+            dt, qpos_end = replay(env.model, initial, ctrl[start:stop], first[start:stop],
+                                  held[start:stop], (push,))
             seconds += dt
             qpos_error = max(qpos_error, float(np.abs(qpos_end - qpos).max()))
             start = stop
         raw_s.append(seconds)
-    physics_steps, env_steps = len(ctrl), sum(len(a) for a in plans)
+    physics_steps, env_steps = int(held.sum()), sum(len(a) for a in plans)
     physics_sps, raw_sps = physics_steps / min(env_s), physics_steps / min(raw_s)
     return {
         "episodes": len(pushes),

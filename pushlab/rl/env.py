@@ -13,13 +13,15 @@ geom on the floor, docs/design.md "The verdict"). ``reset(options={"push": PushS
 Observations and torques are :mod:`pushlab.control.offset_pd`'s, shared with the ``ppo``
 strategy: actions in [-1, 1] are offsets (times ``action_scale_rad``) to the stance PD
 targets, held for ``control_dt_s`` (50 Hz); under them the stance PD and gravity
-compensation run at the physics rate, so a zero action is the stance PD carrying the weight
+compensation are computed every control period (:mod:`pushlab.sim.servo`, 100 Hz) and the
+servo runs the PD at the physics rate, so a zero action is the stance PD carrying the weight
 on the feet it senses (the ``stance`` strategy without its held feet and load feedback).
-The physics step is split as in the trial loop (push, ``mj_step1``, torques, ``mj_step2``)
-and an observation is read after ``mj_step1``, where the strategy reads it.
+A control period runs as in the trial loop (push, ``mj_step1``, torques, ``mj_step2``, the
+servo's hold) and an observation is read after ``mj_step1``, where the strategy reads it.
 
 ``action_mode="torque"`` makes the action the joint torques [N*m] themselves (within the
-actuators' limits, held for ``control_dt_s``): the action space of the datasets whose
+actuators' limits), applied at each control instant with the servo between them, as the
+trial loop applies a strategy's torques: the action space of the datasets whose
 controllers do not act through the PD targets (:mod:`pushlab.dataset`).
 
 Reward per control step, its terms in ``info["reward_terms"]`` (their sum is the reward):
@@ -37,8 +39,9 @@ from pushlab.control.offset_pd import OBS_DIM, observation, offset_targets, targ
 from pushlab.model.builder import load
 from pushlab.rl.reward import is_settled, reward_terms
 from pushlab.sim import queries as Q
+from pushlab.sim import servo
 from pushlab.sim.index import ModelIndex
-from pushlab.sim.loop import fallen
+from pushlab.sim.loop import fallen, next_control_step
 from pushlab.sim.outcome import PELVIS_LOW_FRACTION
 from pushlab.sim.push import PushSpec, apply_push
 from pushlab.sim.state import SimState
@@ -73,12 +76,13 @@ class PushRecoveryEnv(gym.Env):
         self.duration_s = duration_s
         self.settle_s = settle_s
         self.dt = self.model.opt.timestep
-        self.substeps = max(1, round(control_dt_s / self.dt))
+        self.period = self.ix.control_period_steps
+        self.substeps = max(1, round(control_dt_s / (self.dt * self.period)))
         self.action_scale_rad = action_scale_rad
         self.push_set = list(push_set or [])
         self._next_push = 0
         self.action_mode = action_mode
-        self.torque_limit_nm = self.model.actuator_ctrlrange[:, 1].copy()
+        self.torque_limit_nm = self.model.actuator_forcerange[:, 1].copy()
         if action_mode == "torque":
             self.action_space = gym.spaces.Box(-self.torque_limit_nm.astype(np.float32),
                                                self.torque_limit_nm.astype(np.float32), dtype=np.float32)
@@ -89,7 +93,7 @@ class PushRecoveryEnv(gym.Env):
         self.state = SimState(self.model, self.data, self.ix)
         self.push = PushSpec(0.0, 0.0, duration_s)
         self.low_z = PELVIS_LOW_FRACTION * settled_state(variant)[1]
-        self.k = self.end_k = 0
+        self.k = self.end_k = self.react_k = 0
         self.fallen = False
 
     def set_impulse_range(self, low_kgms: float, high_kgms: float) -> None:
@@ -109,7 +113,7 @@ class PushRecoveryEnv(gym.Env):
                         self.duration_s, float(rng.uniform(*self.push_start_range_s)))
 
     def _begin_step(self) -> None:
-        """The first half of a physics step: the push (until the step after it ends, which
+        """The first half of a control period: the push (until the step after it ends, which
         clears it), ``mj_step1``, fresh state queries."""
         t = self.k * self.dt
         if t <= self.push.end_s + self.dt:
@@ -118,16 +122,21 @@ class PushRecoveryEnv(gym.Env):
         self.state.refresh()
 
     def _end_step(self, command: np.ndarray, mode: str) -> bool:
-        """The second half: torques for ``command`` read in ``mode`` (:data:`ACTION_MODES`:
-        the torques themselves, or an action's PD targets,
-        :func:`pushlab.control.offset_pd.offset_targets`), ``mj_step2``; True once the body
-        has fallen. (Foot loads are not sensed: neither the torques nor the observation read
-        them, so ``state.foot_load_n`` stays None.)"""
+        """The rest: torques for ``command`` read in ``mode`` (:data:`ACTION_MODES`: the
+        torques themselves, or an action's PD targets,
+        :func:`pushlab.control.offset_pd.offset_targets`) as the servo's command,
+        ``mj_step2``, then the servo's hold to the period's end (or the reaction's start,
+        where a period begins as in the trial loop); True once the body has fallen. (Foot
+        loads are not sensed: neither the torques nor the observation read them, so
+        ``state.foot_load_n`` stays None.)"""
         m, d, s, ix = self.model, self.data, self.state, self.ix
-        d.ctrl[:] = command if mode == "torque" else target_torques(s, command)
+        servo.command(d, ix, command if mode == "torque" else target_torques(s, command))
         mujoco.mj_step2(m, d)
-        self.k += 1
         self.fallen = self.fallen or fallen(d, ix, Q.floor_contact_geoms(d, ix), self.low_z)
+        next_k = next_control_step(self.k, self.period, self.react_k, self.end_k)
+        self.k += 1
+        servo.hold(m, d, ix, next_k - self.k, (self.push,), self.k, self.push.end_s + self.dt)
+        self.k = max(self.k, next_k)
         return self.fallen
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -138,9 +147,10 @@ class PushRecoveryEnv(gym.Env):
         self.push = self._draw_push(options)
         self.k, self.fallen = 0, False
         self.end_k = round((self.push.end_s + self.settle_s) / self.dt)
+        self.react_k = int(np.ceil(self.push.end_s / self.dt - 0.5 - 1e-9))
         stance = offset_targets(self.q_stance, np.zeros(len(self.q_stance)), self.action_scale_rad)
         self._begin_step()
-        while self.k * self.dt + 0.5 * self.dt < self.push.end_s:
+        while self.k < self.react_k:
             self._end_step(stance, "offset")  # the stance PD holds until the push ends
             self._begin_step()
         info = {"push_start_s": self.push.start_s, "push_direction_deg": self.push.direction_deg,

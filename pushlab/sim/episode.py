@@ -1,8 +1,9 @@
-"""The finished record of one trial: every physics step's state, contacts and events.
+"""The finished record of one trial: every control period's state, contacts and events.
 
 Loggers and exporters read only an :class:`Episode` (and its :class:`Outcome`); they
-never touch the simulator. Arrays are indexed by physics step; floor contacts are stored
-flat with the step they belong to.
+never touch the simulator. Arrays are indexed by sample, one per control period
+(:mod:`pushlab.sim.servo`; ``ModelInfo.control_period_s`` apart, the last may be closer);
+floor contacts are stored flat with the sample they belong to.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ class ModelInfo:
     gravity_mps2: float
     standing_pelvis_z_m: float
     timestep_s: float
+    control_period_s: float
+    """Time between the Episode's samples [s] (the physics runs ``timestep_s``)."""
     sole_centre_m: tuple[float, float, float]
     """Bottom centre of the rear sole in the foot frame (:attr:`ModelIndex.sole_centre_m`)."""
 
@@ -48,6 +51,7 @@ class ModelInfo:
             gravity_mps2=ix.gravity_mps2,
             standing_pelvis_z_m=standing_pelvis_z_m,
             timestep_s=float(model.opt.timestep),
+            control_period_s=float(model.opt.timestep * ix.control_period_steps),
             sole_centre_m=ix.sole_centre_m,
         )
 
@@ -61,13 +65,17 @@ class ModelInfo:
 
 @dataclass
 class Episode:
-    """All recorded steps of one trial (step k is the state at ``time_s[k]``)."""
+    """All recorded samples of one trial (sample k is the state at ``time_s[k]``)."""
 
     info: ModelInfo
     time_s: np.ndarray
     qpos: np.ndarray
     qvel: np.ndarray
     ctrl: np.ndarray
+    """The servo's command (:func:`pushlab.sim.servo.command`), held until the next sample:
+    with ``push_wrench`` it replays the trial exactly."""
+    torque_nm: np.ndarray
+    """Joint torques applied at the sample [N*m] (the actuator forces, within the limits)."""
     xpos: np.ndarray
     xquat: np.ndarray
     com_m: np.ndarray
@@ -83,13 +91,26 @@ class Episode:
     contact_force_n: np.ndarray
     events: list[tuple[float, str, dict]]
     unstable: bool
+    push_impulse_kgms: float
+    """The impulse the pushes delivered, every physics step counted [kg m/s]."""
+    n_physics_steps: int
+    """Physics steps the trial ran (the last sample's period ends there)."""
+    final_qpos: np.ndarray
+    """``qpos`` after the last physics step."""
     initial_state: np.ndarray
     """``mjSTATE_INTEGRATION`` state at step 0, for replay."""
     spec: dict = field(default_factory=dict)
 
     @property
     def n_steps(self) -> int:
+        """Samples recorded (one per control period)."""
         return len(self.time_s)
+
+    def held_steps(self) -> tuple[np.ndarray, np.ndarray]:
+        """(first physics step, physics steps) of each sample's control period: its
+        ``ctrl`` held over them replays the trial."""
+        first = np.rint(self.time_s / self.info.timestep_s).astype(int)
+        return first, np.diff(np.append(first, self.n_physics_steps))
 
     @property
     def pelvis_z_m(self) -> np.ndarray:
@@ -147,6 +168,7 @@ class Recorder:
         self.qpos = np.zeros((n_steps, model.nq))
         self.qvel = np.zeros((n_steps, model.nv))
         self.ctrl = np.zeros((n_steps, model.nu))
+        self.torque = np.zeros((n_steps, model.nu))
         self.xpos = np.zeros((n_steps, model.nbody, 3))
         self.xquat = np.zeros((n_steps, model.nbody, 4))
         self.com = np.zeros((n_steps, 3))
@@ -179,17 +201,21 @@ class Recorder:
             self.phases.append(phase)
         self.phase_id[k] = phase_id
 
-    def contacts(self, geoms: np.ndarray, pos: np.ndarray, force: np.ndarray) -> None:
-        """Record this step's solved floor contacts, then advance to the next step."""
+    def contacts(self, geoms: np.ndarray, pos: np.ndarray, force: np.ndarray,
+                 torque_nm: np.ndarray) -> None:
+        """Record this step's solved floor contacts and applied joint torques, then advance
+        to the next sample."""
         if len(geoms):
             self._contacts.append((self.k, geoms, pos, force))
+        self.torque[self.k] = torque_nm
         self.k += 1
 
     def event(self, time_s: float, name: str, data: dict) -> None:
         self.events.append((time_s, name, data))
 
     def finish(self, info: ModelInfo, unstable: bool, initial_state: np.ndarray,
-               spec: dict) -> Episode:
+               spec: dict, push_impulse_kgms: float, n_physics_steps: int,
+               final_qpos: np.ndarray) -> Episode:
         """Trim to the steps taken and freeze into an Episode."""
         n = self.k
         if self._contacts:
@@ -201,7 +227,7 @@ class Recorder:
             steps, geoms, pos, force = (np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)),
                                         np.zeros(0))
         return Episode(info, self.time_s[:n], self.qpos[:n], self.qvel[:n], self.ctrl[:n],
-                       self.xpos[:n], self.xquat[:n], self.com[:n], self.com_vel[:n],
+                       self.torque[:n], self.xpos[:n], self.xquat[:n], self.com[:n], self.com_vel[:n],
                        self.push_force[:n], self.push_wrench[:n], self.phase_id[:n],
                        self.phases, steps, geoms, pos, force, self.events, unstable,
-                       initial_state, spec)
+                       push_impulse_kgms, n_physics_steps, final_qpos, initial_state, spec)

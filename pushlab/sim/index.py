@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from pushlab.model import names as N
+from pushlab.model.builder import CONTROL_PERIOD_NUMERIC
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,8 @@ class ModelIndex:
     chest_site: int
     total_mass_kg: float
     gravity_mps2: float
+    control_period_steps: int
+    """Physics steps per control period (:mod:`pushlab.sim.servo`)."""
 
     @staticmethod
     def of(model: mujoco.MjModel) -> ModelIndex:
@@ -109,6 +112,8 @@ class ModelIndex:
             chest_site=model.site(N.CHEST_SITE).id,
             total_mass_kg=float(model.body_subtreemass[model.body(N.PELVIS).id]),
             gravity_mps2=float(-model.opt.gravity[2]),
+            control_period_steps=max(1, round(float(model.numeric(CONTROL_PERIOD_NUMERIC).data[0])
+                                              / model.opt.timestep)),
         )
 
     def joint_index(self, name: str) -> int:

@@ -91,25 +91,29 @@ def _foot_down(trace: Trace) -> np.ndarray:
 
 def _touchdowns(trace: Trace, down: np.ndarray) -> tuple[list[Touchdown], str | None]:
     """Landings after a lift-off of at least LIFTOFF_MIN_S while the other foot was down
-    (both feet in the air is the body thrown, not a step), and the first foot to lift."""
-    after = trace.time_s >= trace.push_start_s
-    dt = float(np.median(np.diff(trace.time_s))) if len(trace.time_s) > 1 else 1e-3
-    min_off = max(1, round(LIFTOFF_MIN_S / dt))
+    (both feet in the air is the body thrown, not a step), and the first foot to lift.
+
+    A lift-off is a run of samples with the foot off; it lasts from its first sample to
+    the next sample (the landing), so it is measured in time whatever the sampling."""
+    t = trace.time_s
+    after = np.flatnonzero(t >= trace.push_start_s)
     touchdowns: list[Touchdown] = []
     first_lift = (math.inf, None)
     for side, name in ((0, "left"), (1, "right")):
-        off_run = 0
-        for k in np.flatnonzero(after):
-            if not down[k, side]:
-                off_run += 1
-                if off_run == min_off and trace.time_s[k - min_off + 1] < first_lift[0]:
-                    first_lift = (float(trace.time_s[k - min_off + 1]), name)
-            else:
-                if off_run >= min_off and down[k - off_run:k, 1 - side].any():
-                    touchdowns.append(Touchdown(float(trace.time_s[k]), name,
-                                                tuple(map(float, trace.sole_pos_m[k, side]))))
-                off_run = 0
-    touchdowns.sort(key=lambda t: t.time_s)
+        off = np.zeros(len(t) + 1, dtype=bool)
+        off[after] = ~down[after, side]
+        edges = np.flatnonzero(np.diff(np.concatenate([[False], off]).astype(np.int8)))
+        for start, end in zip(edges[0::2].tolist(), edges[1::2].tolist(), strict=False):
+            lands = end < len(t)
+            end_s = t[end] if lands else t[-1] + (t[-1] - t[-2] if len(t) > 1 else 0.0)
+            if end_s - t[start] < LIFTOFF_MIN_S - 1e-9:
+                continue
+            if t[start] < first_lift[0]:
+                first_lift = (float(t[start]), name)
+            if lands and down[start:end, 1 - side].any():
+                sole = tuple(map(float, trace.sole_pos_m[end, side]))
+                touchdowns.append(Touchdown(float(t[end]), name, sole))
+    touchdowns.sort(key=lambda td: td.time_s)
     return touchdowns, first_lift[1]
 
 

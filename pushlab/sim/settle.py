@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from pushlab.sim import queries as Q
+from pushlab.sim import servo
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.loop import STATE_SPEC
 from pushlab.sim.state import SimState
@@ -43,7 +44,7 @@ def settle(shared: mujoco.MjModel, qpos: np.ndarray, controller: Strategy) -> tu
             ctrl.activate(state)
         mujoco.mj_step1(model, data)
         state.refresh()
-        data.ctrl[:] = ctrl.torques(state)
+        servo.command(data, state.ix, ctrl.torques(state))
         mujoco.mj_step2(model, data)
         geoms, _, force = Q.ground_contacts(data, state.ix)
         state.sense_contacts(geoms, force)

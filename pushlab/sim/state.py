@@ -44,19 +44,26 @@ class SimState:
         """Forget the cached queries (the state has changed)."""
         self._cache.clear()
 
-    def sense_contacts(self, geoms: np.ndarray, force_n: np.ndarray) -> None:
+    def sense_contacts(self, geoms: np.ndarray, force_n: np.ndarray,
+                       step_s: float | None = None) -> None:
         """Record the foot loads of solved floor contacts (:func:`Q.ground_contacts`),
-        filtered by a first-order low pass (the first reading is taken as it is)."""
+        filtered by a first-order low pass over ``step_s`` since the last reading (a
+        timestep unless given; the first reading is taken as it is)."""
         side = self.ix.geom_foot_side[geoms]
         load = np.array([force_n[side == 0].sum(), force_n[side == 1].sum()])
         if self.foot_load_n is not None:
-            step_s = self.model.opt.timestep
+            step_s = self.model.opt.timestep if step_s is None else step_s
             load = self.foot_load_n + step_s / (LOAD_SENSOR_TAU_S + step_s) * (load - self.foot_load_n)
         self.foot_load_n = load
 
     @property
     def time_s(self) -> float:
         return float(self.data.time)
+
+    @property
+    def control_period_s(self) -> float:
+        """How often a strategy is asked for torques [s] (:mod:`pushlab.sim.servo`)."""
+        return self.model.opt.timestep * self.ix.control_period_steps
 
     @property
     def q(self) -> np.ndarray:

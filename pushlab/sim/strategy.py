@@ -26,6 +26,13 @@ class Strategy(Protocol):
     """Steps a success must take (1 single-step, 2 double-step); None: any number."""
 
     @property
+    def control_period_s(self) -> float | None:
+        """How long the torques just returned are held by the servo [s]
+        (:mod:`pushlab.sim.servo`), a whole number of timesteps; None: the model's control
+        period. Read after each ``torques`` call."""
+        ...
+
+    @property
     def phase(self) -> str:
         """The controller's current phase, logged per step (e.g. ``stance``, ``yield``)."""
         ...

@@ -20,6 +20,7 @@ import numpy as np
 
 from pushlab.control import contact_qp
 from pushlab.model.builder import load
+from pushlab.sim import servo
 from pushlab.sim.clock import LoopClock
 from pushlab.sim.episode import Episode
 from pushlab.sim.index import ModelIndex
@@ -51,18 +52,21 @@ also holds the trial's setup: settled state copied in, strategy built, Episode f
 contact QP (:func:`pushlab.control.contact_qp.double_support_torques`) and the verdict."""
 
 
-def replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, wrench: np.ndarray,
-           body: int) -> tuple[float, np.ndarray]:
-    """Raw ``mj_step`` over recorded controls and thorax wrenches from ``initial``;
-    (seconds, qpos after the last step)."""
+def replay(model: mujoco.MjModel, initial: np.ndarray, ctrl: np.ndarray, first_step: np.ndarray,
+           n_steps: np.ndarray, pushes: tuple[PushSpec, ...]) -> tuple[float, np.ndarray]:
+    """Raw ``mj_step`` from ``initial``: each recorded ``ctrl`` held over its control
+    period (``n_steps`` physics steps from ``first_step``), the pushes applied step by step
+    as the trial loop applies them (:func:`pushlab.sim.servo.hold`); (seconds, qpos after
+    the last step)."""
     data = mujoco.MjData(model)
+    ix = ModelIndex.of(model)
     mujoco.mj_setState(model, data, initial, STATE_SPEC)
     mujoco.mj_forward(model, data)
+    push_until_s = max(p.end_s for p in pushes) + model.opt.timestep
     t0 = time.perf_counter()
-    for k in range(len(ctrl)):
-        data.ctrl[:] = ctrl[k]
-        data.xfrc_applied[body] = wrench[k]
-        mujoco.mj_step(model, data)
+    for c, k, n in zip(ctrl, first_step.tolist(), n_steps.tolist(), strict=True):
+        data.ctrl[:] = c
+        servo.hold(model, data, ix, n, pushes, k, push_until_s)
     return time.perf_counter() - t0, data.qpos.copy()
 
 
@@ -85,7 +89,7 @@ def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "
     not listed).
 
     ``replay_max_qpos_error`` checks that the replay followed the controlled trajectory:
-    the raw run over all but the last recorded step must land on the last recorded qpos.
+    the raw run must end on the trial's final qpos.
     """
     default_dir, default_impulse = BENCH_PUSHES.get(strategy, (0.0, 5.0))
     direction = default_dir if direction_deg is None else direction_deg
@@ -93,15 +97,15 @@ def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "
     spec = TrialSpec(strategy, PushSpec(direction, impulse / 0.2))
     settled_state(spec.variant)
     model, _ = load(spec.variant)
-    body = ModelIndex.of(model).thorax_body
     _timed_trial(spec)  # warm: strategy artefacts, caches
     controlled, raw = [], []
     for _ in range(repeats):
         episode, recovered, seconds, _ = _timed_trial(spec)
         controlled.append(seconds)
-        dt_raw, qpos_end = replay(model, episode.initial_state, episode.ctrl[:-1],
-                                   episode.push_wrench[:-1], body)
-        raw.append(dt_raw * episode.n_steps / (episode.n_steps - 1))
+        first, held = episode.held_steps()
+        dt_raw, qpos_end = replay(model, episode.initial_state, episode.ctrl, first, held,
+                                  (spec.push, *spec.also_push))
+        raw.append(dt_raw)
     clock = LoopClock()
     qp_before = contact_qp.TALLY.seconds
     _, _, clocked_s, verdict_s = _timed_trial(spec, clock)
@@ -109,7 +113,7 @@ def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "
     parts = {**clock.seconds, "verdict": verdict_s, "contact_qp": qp_s}
     parts["strategy"] -= qp_s
     parts["other"] += clocked_s - verdict_s - sum(clock.seconds.values())
-    n = episode.n_steps
+    n = episode.n_physics_steps
     ctrl_sps, raw_sps = n / min(controlled), n / min(raw)
     return {
         "strategy": strategy,
@@ -121,7 +125,7 @@ def bench(repeats: int = 3, impulse_kgms: float | None = None, strategy: str = "
         "controlled_steps_per_s": round(ctrl_sps, 1),
         "ratio": round(ctrl_sps / raw_sps, 3),
         "breakdown": {name: round(parts[name] / clocked_s, 3) for name in BREAKDOWN},
-        "replay_max_qpos_error": float(np.abs(qpos_end - episode.qpos[-1]).max()),
+        "replay_max_qpos_error": float(np.abs(qpos_end - episode.final_qpos).max()),
     }
 
 

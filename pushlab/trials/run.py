@@ -144,12 +144,12 @@ def trial_record(spec: TrialSpec, episode: Episode, outcome: Outcome,
 
 
 def delivered_impulse_kgms(spec: TrialSpec, episode: Episode) -> float:
-    """The impulse the trial received [kg m/s]: the recorded chest force summed over the
+    """The impulse the trial received [kg m/s]: the chest force summed over the physics
     steps (a pulse that is not whole steps gets its partial step's share,
     :func:`pushlab.sim.push.step_share`); a kick's ΔP, which it adds at once."""
     if spec.push.kind == "kick":
         return spec.push.impulse_kgms
-    return float(np.linalg.norm(episode.push_force_n, axis=1).sum() * episode.info.timestep_s)
+    return episode.push_impulse_kgms
 
 
 def error_record(spec: TrialSpec, message: str) -> dict:
