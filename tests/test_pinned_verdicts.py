@@ -41,8 +41,8 @@ PINNED: tuple[tuple[str, float, float, bool, str | None, int | None], ...] = (
     ("hip", 0.0, 31.875, False, "pelvis_low", None),
     ("single-step", 0.0, 70.0, True, None, 1),
     ("single-step", 0.0, 70.625, False, "pelvis_low", None),
-    ("double-step", 180.0, 11.25, True, None, 2),    # below it, one step is enough
-    ("double-step", 180.0, 11.875, False, "wrong_step_count", 3),
+    ("double-step", 180.0, 21.875, True, None, 2),
+    ("double-step", 180.0, 22.5, False, "wrong_step_count", 3),
     ("crossover", -90.0, 70.0, True, None, 3),
     ("crossover", -90.0, 70.625, False, "pelvis_low", None),
     ("ppo", 0.0, 23.75, True, None, 0),

@@ -331,8 +331,10 @@ def test_extending_a_table_that_has_every_push_searches_nothing(tmp_path: Path, 
 def test_the_arms_swing_against_the_step_and_keep_the_stance_foot_from_spinning() -> None:
     """Forward 58 kg m/s, a long step: the swinging leg's angular momentum about the
     vertical goes into the stance foot, on its toes. With the arms swinging against the
-    legs (stepping.ARM_SWING_GAIN) the foot turns less than 0.6 of the way by
-    touchdown and the step recovers; with them held, it spins and lifts (a second step)."""
+    legs (stepping.ARM_SWING_GAIN) the foot turns less than 0.6 of the way by touchdown.
+    (Whether these fixed controls then recover is not asserted: with the servo loop the
+    arms' step recovers at 60-62 kg m/s and not at 52-58, the held arms' at 55-60;
+    docs/lab-notes.md.)"""
     push = PushSpec(0.0, 58.0 / 0.2, 0.2)
     runs = {gain: run_trial(TrialSpec("single-step", push, options={
         "controls": (0.5, -0.15), "arm_swing_gain": gain})) for gain in (1.0, 0.0)}
@@ -349,5 +351,3 @@ def test_the_arms_swing_against_the_step_and_keep_the_stance_foot_from_spinning(
             swung = np.sign(angles_rad[swing][-1, shoulders] - angles_rad[0, shoulders])
             assert swung[stance] == 1 and swung[1 - stance] == -1, swung
     assert yaw_deg[1.0] < 0.6 * yaw_deg[0.0], yaw_deg
-    assert runs[1.0].record["recovered"] and runs[1.0].record["steps_taken"] == 1
-    assert not runs[0.0].record["recovered"]

@@ -140,16 +140,16 @@ CATCH_PCG = "catch_step"
 """The same pass taken at once when Phase 2 cannot stop the CoM (:mod:`catch_step`)."""
 PCG_DIR = Path(__file__).resolve().parents[2] / "configs" / "pcg"
 TABLE_STRATEGIES = ("single-step", "double-step")
+"""The stepping strategies whose first step's controls come from a control table, by
+number of steps (one, two): the ones ``pushlab search-steps`` and ``pushlab refine`` make
+tables for."""
 STEPPING_CONTROL_PERIOD_S = 0.002
-"""The control period while a step is being taken, up to BETA3_S into Phase 3 (500 Hz;
-the model's 100 Hz otherwise, :mod:`pushlab.sim.servo`). The swing's world-frame hip
+"""The control period while a step is being taken, from the reaction to BETA3_S into
+Phase 3 (500 Hz; the model's 100 Hz after, :mod:`pushlab.sim.servo`). The swing's world-frame hip
 servo, its torque cap and the β2-ramped gains are not the joint PD the servo holds with:
 ``mixed``'s Table I maxima were 69.4 / 70.0 / 50.6 kg m/s at 2 ms, 65.6 / 64.4 / 43.8 at
 5 ms and 39.4 / 66.9 / 41.9 at 10 ms against 71.9 / 70.0 / 50.6 at 1 ms
 (docs/performance.md)."""
-"""The stepping strategies whose first step's controls come from a control table, by
-number of steps (one, two): the ones ``pushlab search-steps`` and ``pushlab refine`` make
-tables for."""
 
 
 class SteppingStrategy(StanceController):
@@ -375,9 +375,9 @@ class SteppingStrategy(StanceController):
     @property
     def control_period_s(self) -> float | None:
         """STEPPING_CONTROL_PERIOD_S from the reaction until BETA3_S into Phase 3, then the
-        model's period."""
+        model's period (before the reaction the loop's, :data:`pushlab.sim.servo.PUSH_CONTROL_PERIOD_S`)."""
         settled = self._phase == "upright" and self._upright_done_s <= self._now_s
-        return None if settled else STEPPING_CONTROL_PERIOD_S
+        return STEPPING_CONTROL_PERIOD_S if self.active and not settled else None
 
     # -- torques --------------------------------------------------------------------------
     def torques(self, state: SimState) -> np.ndarray:

@@ -422,7 +422,7 @@ def bench(src: Sources) -> str:
     env = src.output("bench_env")
     return table(["strategy", "push [°, kg m/s]", "ratio [-]", "sim [%]", "ctrl [%]",
                   "QP [%]", "rec [%]"], rows, [False, False, *[True] * 5]) + caption(
-        "ratio: controlled steps/s over raw mj_step of the same trial's torques, in one run; the "
+        "ratio: controlled steps/s over raw mj_step of the same trial's servo commands, in one run; the "
         "parts are shares of the controlled time: sim the physics, ctrl the strategy but its "
         "contact QP, QP the contact QP, rec the recording. "
         f"The environment: {env['env_steps_per_s']:.0f} "

@@ -77,6 +77,7 @@ class PushRecoveryEnv(gym.Env):
         self.settle_s = settle_s
         self.dt = self.model.opt.timestep
         self.period = self.ix.control_period_steps
+        self.push_period = max(1, round(servo.PUSH_CONTROL_PERIOD_S / self.dt))
         self.substeps = max(1, round(control_dt_s / (self.dt * self.period)))
         self.action_scale_rad = action_scale_rad
         self.push_set = list(push_set or [])
@@ -133,7 +134,8 @@ class PushRecoveryEnv(gym.Env):
         servo.command(d, ix, command if mode == "torque" else target_torques(s, command))
         mujoco.mj_step2(m, d)
         self.fallen = self.fallen or fallen(d, ix, Q.floor_contact_geoms(d, ix), self.low_z)
-        next_k = next_control_step(self.k, self.period, self.react_k, self.end_k)
+        held = self.push_period if self.k < self.react_k else self.period
+        next_k = next_control_step(self.k, held, self.react_k, self.end_k)
         self.k += 1
         servo.hold(m, d, ix, next_k - self.k, (self.push,), self.k, self.push.end_s + self.dt)
         self.k = max(self.k, next_k)

@@ -1,8 +1,9 @@
 """The physics loop of one trial: push, strategy torques, record (the push protocol of
 docs/design.md).
 
-The loop per control period (:mod:`pushlab.sim.servo`: the model's
-``control_period_steps`` physics steps, or the strategy's ``control_period_s``) is: apply
+The loop per control period (:mod:`pushlab.sim.servo`: PUSH_CONTROL_PERIOD_S until the
+reaction, then the model's ``control_period_steps`` physics steps or the strategy's
+``control_period_s``) is: apply
 the push, ``mj_step1`` (kinematics and collision of the current state),
 the strategy's torques as the servo's command, record, ``mj_step2`` (constraint solve and
 integration), record the solved contacts and sense the foot loads; then the servo holds for
@@ -54,6 +55,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
     strategy.reset(state)
     dt = model.opt.timestep
     period = ix.control_period_steps
+    push_period = max(1, round(servo.PUSH_CONTROL_PERIOD_S / dt))
     n_steps = round(end_s / dt)
     react_k = int(np.ceil(reaction_s / dt - 0.5 - 1e-9))
     rec = Recorder(model, n_steps + 1)
@@ -103,7 +105,8 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
         k += 1
         if stop_at == n_steps and fallen(data, ix, contacts[0], low_z):
             stop_at = min(n_steps, k + round(FALL_TAIL_S / dt))
-        next_k = next_control_step(k - 1, held_steps(strategy, dt, period), react_k, stop_at)
+        held = push_period if k <= react_k else held_steps(strategy, dt, period)
+        next_k = next_control_step(k - 1, held, react_k, stop_at)
         impulse += servo.hold(model, data, ix, next_k - k, pushes, k, push_until_s)
         k = max(k, next_k)
         if lap:

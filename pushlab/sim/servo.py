@@ -29,6 +29,13 @@ import numpy as np
 from pushlab.sim.index import ModelIndex
 from pushlab.sim.push import PushSpec, apply_pushes
 
+PUSH_CONTROL_PERIOD_S = 0.002
+"""The control period from a trial's start until the reaction (500 Hz), whatever the
+strategy: the stance hold under the push is every strategy's, so the mixed controller
+is its pick bit for bit and a stepping strategy reacts from the state it was measured
+from. (A 10 ms hold there changed which forward pushes ``multi-step`` recovers: 85 kg m/s
+fell, docs/lab-notes.md.)"""
+
 
 def command(data: mujoco.MjData, ix: ModelIndex, torque_nm: np.ndarray) -> None:
     """Set ``ctrl`` so the servo applies ``torque_nm`` now (module doc); ``data`` must hold
