@@ -3,8 +3,8 @@ Table I edge and of each strategy's own forward (or sideways, backward) edge.
 
 The pins are the verdicts (recovered, failure reason, and the steps taken where they are
 part of the verdict: a success, or a failure for the wrong step count) these trials had
-when the servo loop came (a strategy asked for torques every 10 ms, every 2 ms while
-stepping, docs/performance.md "The control rate"); the loop before it, which asked every
+when the servo loop came (a strategy asked for torques every 2 ms until the reaction and
+while stepping, every 10 ms otherwise, docs/performance.md "The control rate"); the loop before it, which asked every
 physics step, kept its own set of 26 pins from daf62e0 to then, and the ``control-1khz``
 variant of the servo loop still keeps those. A change that is meant to leave the numerics
 alone must keep every one; a change that moves the numerics and flips one must say so,
@@ -26,17 +26,17 @@ from pushlab.trials.spec import TrialSpec
 PINNED: tuple[tuple[str, float, float, bool, str | None, int | None], ...] = (
     # strategy, direction [deg], impulse [kg m/s], recovered, failure reason, steps taken
     # (None: not part of the verdict, the touchdowns of a fall)
-    ("mixed", 0.0, 68.125, True, None, 2),           # Table I forward
-    ("mixed", 0.0, 68.75, False, "pelvis_low", None),
+    ("mixed", 0.0, 69.375, True, None, 2),           # Table I forward
+    ("mixed", 0.0, 70.0, False, "pelvis_low", None),
     ("mixed", -90.0, 70.0, True, None, 3),           # Table I sideways
     ("mixed", -90.0, 70.625, False, "pelvis_low", None),
-    ("mixed", 180.0, 50.0, True, None, 2),           # Table I backward
-    ("mixed", 180.0, 50.625, False, "pelvis_low", None),
+    ("mixed", 180.0, 50.625, True, None, 3),         # Table I backward
+    ("mixed", 180.0, 51.25, False, "pelvis_low", None),
     ("mixed-oracle", 0.0, 40.0, True, None, 1),
-    ("stance", -90.0, 36.875, True, None, 0),
-    ("stance", -90.0, 37.5, False, "stepped", None),
-    ("ankle", 0.0, 25.0, True, None, 0),
-    ("ankle", 0.0, 25.625, False, "pelvis_low", None),
+    ("stance", -90.0, 35.625, True, None, 0),
+    ("stance", -90.0, 36.25, False, "stepped", None),
+    ("ankle", 0.0, 25.625, True, None, 0),
+    ("ankle", 0.0, 26.25, False, "pelvis_low", None),
     ("hip", 0.0, 31.25, True, None, 0),
     ("hip", 0.0, 31.875, False, "pelvis_low", None),
     ("single-step", 0.0, 70.0, True, None, 1),

@@ -71,8 +71,8 @@ MEASUREMENTS: dict[str, Measurement] = {
     "control_rate_1khz": Measurement(
         ("maxpush", "--strategy", "mixed", "--directions", "0,-90,180", "--variant", "control-1khz",
          "--workers", "2", "--json"), (*MIXED_INPUTS, *PHYSICS)),
-    "limits": Measurement(("limits", "--json")),
-    "sagittal_bound": Measurement(("sagittal-bound", "--json")),
+    "limits": Measurement(("limits", "--json"), PHYSICS),
+    "sagittal_bound": Measurement(("sagittal-bound", "--json"), PHYSICS),
     "model": Measurement(("model", "--json"), PHYSICS[:2]),
     "bench": Measurement(("bench", "--all", "--json"), PHYSICS),
     "bench_env": Measurement(("bench", "--env", "--json"), PHYSICS),
