@@ -27,12 +27,13 @@ ORDER = ("hip", "single-step", "double-step", "crossover")
 """The mixed controller's strategies, lowest capability first (paper V), then this model's
 addition: the crossover, measured above the double step, takes only the sideways pushes
 beyond it and leaves the paper's three domains as they were."""
-BEYOND_EVERY_HULL = "multi-step"
-"""The pick for a push outside every hull: walking (paper IV-C), which the paper leaves out
-of the hulls, as the multi-step strategy recovers forward pushes past the double step's
-reach (85 kg m/s with 14 steps) and decides its number of steps online. (The pick was the
-double step before multi-step existed: 18 of the 60 pushes outside the hulls of the
-verification grid recovered so, docs/lab-notes.md.)"""
+BEYOND_EVERY_HULL = "double-step"
+"""The pick for a push outside every hull: the paper's most capable strategy, not the
+crossover, which recovers little beyond its own sideways reach (at -90° 71 and 72 kg m/s
+fall) and little in other directions. On the verification grid (README) 18 of the 60
+pushes outside the hulls recover so, against 8 when the pick went to the strategy whose
+hull reaches furthest in the push's direction (the crossover between -45° and -135°). The
+multi-step walk (paper IV-C) recovered 2 of 71 of them (docs/mixed.md "The pick")."""
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,7 @@ class Domains:
         point (a CoM velocity at push end, or for the paper's pick a push force); else the
         lowest whose full hull holds it (a push at the edge of every domain goes to a
         strategy measured to recover it, not to one whose domain ends before it); when no
-        hull does, BEYOND_EVERY_HULL, which has no domain (paper IV-C). A
+        hull does, BEYOND_EVERY_HULL if it has a domain, else the most capable one. A
         strategy after the first is a candidate only where it was measured to reach further
         than the one before it (:meth:`reaches_further`)."""
         names = [n for n in ORDER if n in self.points]
@@ -99,7 +100,7 @@ class Domains:
             for name in candidates:
                 if Delaunay(scale * self.hull(name, plane)).find_simplex(xy) >= 0:
                     return name
-        return BEYOND_EVERY_HULL
+        return BEYOND_EVERY_HULL if BEYOND_EVERY_HULL in names else names[-1]
 
     def reaches_further(self, name: str, before: str, point_xy: np.ndarray, plane: str = "velocity") -> bool:
         """Strategy ``name``'s max push exceeds ``before``'s in the sampled direction nearest

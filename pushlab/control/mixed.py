@@ -1,6 +1,5 @@
 """The mixed controller (paper V): in-place, single or double step, picked per push, and
-beyond the paper the crossover step for sideways pushes past the double step; a push
-beyond every domain is walked off by the multi-step strategy (paper IV-C).
+beyond the paper the crossover step for sideways pushes past the double step.
 
 Until the reaction starts every candidate is the same stance controller, so the mixed
 controller runs the in-place one; at reaction start (push end + latency) it picks from
@@ -19,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pushlab.control.domains import BEYOND_EVERY_HULL, DEFAULT_DOMAINS, ORDER, Domains
+from pushlab.control.domains import DEFAULT_DOMAINS, ORDER, Domains
 from pushlab.sim.push import PushSpec
 from pushlab.sim.state import SimState
 from pushlab.sim.strategy import Strategy
@@ -51,8 +50,8 @@ class MixedStrategy:
         self.mode = mode
         self.margin = margin
         self.name = "mixed" if mode == "velocity" else "mixed-oracle"
-        self.candidates: dict[str, Strategy] = {n: make(n, q_stance) for n in (*ORDER, BEYOND_EVERY_HULL)
-                                                if n in self.domains.points or n == BEYOND_EVERY_HULL}
+        self.candidates: dict[str, Strategy] = {n: make(n, q_stance) for n in ORDER
+                                                if n in self.domains.points}
         self.current: Strategy = self.candidates[ORDER[0]]
         self.picked: str | None = None
         self._push_force_n = np.zeros(2)

@@ -77,7 +77,7 @@ class PushRecoveryEnv(gym.Env):
         self.settle_s = settle_s
         self.dt = self.model.opt.timestep
         self.period = self.ix.control_period_steps
-        self.push_period = max(1, round(servo.PUSH_CONTROL_PERIOD_S / self.dt))
+        self.push_period = min(self.period, max(1, round(servo.PUSH_CONTROL_PERIOD_S / self.dt)))
         self.substeps = max(1, round(control_dt_s / (self.dt * self.period)))
         self.action_scale_rad = action_scale_rad
         self.push_set = list(push_set or [])

@@ -55,7 +55,7 @@ def simulate(model: mujoco.MjModel, data: mujoco.MjData, strategy: Strategy, pus
     strategy.reset(state)
     dt = model.opt.timestep
     period = ix.control_period_steps
-    push_period = max(1, round(servo.PUSH_CONTROL_PERIOD_S / dt))
+    push_period = min(period, max(1, round(servo.PUSH_CONTROL_PERIOD_S / dt)))
     n_steps = round(end_s / dt)
     react_k = int(np.ceil(reaction_s / dt - 0.5 - 1e-9))
     rec = Recorder(model, n_steps + 1)
@@ -133,9 +133,10 @@ def next_control_step(k: int, held: int, react_k: int, stop_k: int) -> int:
 
 
 def held_steps(strategy: Strategy, dt_s: float, default_steps: int) -> int:
-    """Physics steps the strategy's last torques are held (its ``control_period_s``)."""
+    """Physics steps the strategy's last torques are held: its ``control_period_s``, never
+    longer than the model's period (``default_steps``)."""
     period_s = strategy.control_period_s
-    return default_steps if period_s is None else max(1, round(period_s / dt_s))
+    return default_steps if period_s is None else min(default_steps, max(1, round(period_s / dt_s)))
 
 
 def fallen(data: mujoco.MjData, ix: ModelIndex, floor_geoms: np.ndarray, low_z: float) -> bool:
