@@ -6,13 +6,13 @@ part of the verdict: a success, or a failure for the wrong step count) these tri
 when the servo loop came (a strategy asked for torques every 2 ms until the reaction and
 while stepping, every 10 ms otherwise, docs/performance.md "The control rate"); the loop
 before it, which asked every physics step, kept its own set of 26 pins from daf62e0 to
-then, and the ``control-1khz`` variant of the servo loop kept those. A change that is meant to leave the numerics
-alone must keep every one; a change that moves the numerics and flips one must say so,
-with Table I, the domains and the verification map measured again. Each edge is the last
-pair a 1 kg m/s bisection evaluated (Table I's: ``mixed`` at 0, -90 and 180 deg; the max
-push recovered and a failure within 1 kg m/s above it); ``multi-step`` is not monotone
-forward, so its pins are the impulses around its largest recovery. Run on two worker
-processes (the campaign engine's pool).
+then, and the ``control-1khz`` variant of the servo loop kept those. A change that is
+meant to leave the numerics alone must keep every one; a change that moves the numerics
+and flips one must say so, with Table I, the domains and the verification map measured
+again. Each edge is the last pair a 1 kg m/s bisection evaluated (Table I's: ``mixed`` at
+0, -90 and 180 deg; the max push recovered and a failure within 1 kg m/s above it);
+``multi-step`` is not monotone forward, so its pins are the impulses around its largest
+recovery. Run on two worker processes (the campaign engine's pool).
 """
 
 from __future__ import annotations
