@@ -217,18 +217,26 @@ def double_step_samples(src: Sources) -> str:
 
 # --- robustness ---------------------------------------------------------------------------
 
+_SHORT_REASON = {"pelvis_low": "low", "non_foot_contact": "contact", "wrong_step_count": "steps",
+                 "not_settled": "moving", "stepped": "stepped", "sim_unstable": "unstable",
+                 "error": "error"}
+"""Failure reasons (:data:`pushlab.sim.outcome.FAILURE_REASONS`, and a trial's error) as
+short table cells."""
+
+
 def _robustness_table(rows_in: list[dict], key: Callable[[dict], tuple[float, float]]) -> str:
     variants = list(dict.fromkeys(r["model_variant"] for r in rows_in))
     cells: dict[tuple, dict[str, dict]] = {}
     for r in rows_in:
         cells.setdefault(key(r), {})[r["model_variant"]] = r
-    rows = [[_num(d), _num(i), *["✓" if c[v]["recovered"] else c[v]["failure_reason"]
+    rows = [[_num(d), _num(i), *["✓" if c[v]["recovered"] else _SHORT_REASON[c[v]["failure_reason"]]
                                  for v in variants]] for (d, i), c in cells.items()]
     rows.append(["recovered", "", *[
         f"{sum(r['recovered'] for r in rows_in if r['model_variant'] == v)}/"
         f"{sum(r['model_variant'] == v for r in rows_in)}" for v in variants]])
     return table(["dir. [deg]", "ΔP [kg m/s]", *variants], rows, [False, True, *[False] * len(variants)]) + (
-        caption("✓: recovered; otherwise the failure reason."))
+        caption("✓: recovered; otherwise the failure reason: " + ", ".join(
+            f"{short} {reason}" for reason, short in _SHORT_REASON.items()) + "."))
 
 
 def robustness(src: Sources) -> str:
@@ -434,9 +442,9 @@ def control_rate(src: Sources) -> str:
     default = {r["direction_deg"]: r["max_impulse_kgms"] for r in _table1_rows(src)}
     fine = {r["direction_deg"]: r["max_impulse_kgms"] for r in src.output("control_rate_1khz")}
     directions = sorted(default, key=abs)
-    rows = [["10 ms, 2 ms while stepping (default)", *[_num(default[d]) for d in directions]],
+    rows = [["10 ms, 2 ms under the push and stepping", *[_num(default[d]) for d in directions]],
             ["1 ms (`control-1khz`)", *[_num(fine[d]) for d in directions]]]
-    return table(["control period", *[f"ΔP at {_deg(d)} [kg m/s]" for d in directions]], rows,
+    return table(["period", *[f"ΔP {_deg(d)}° [kg m/s]" for d in directions]], rows,
                  [False, *[True] * len(directions)]) + _made_with(src, "table1", "control_rate_1khz")
 
 

@@ -36,7 +36,7 @@ BENCH_PUSHES: dict[str, tuple[float, float]] = {
     "ankle": (0.0, 20.0),
     "hip": (0.0, 30.0),
     "single-step": (0.0, 60.0),
-    "double-step": (0.0, 70.0),
+    "double-step": (0.0, 60.0),
     "crossover": (-90.0, 64.0),
     "mixed": (0.0, 60.0),
     "mixed-oracle": (0.0, 60.0),
