@@ -45,6 +45,21 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         raise
 
 
+TEMPORARY_GLOB = ".*.part*"
+"""The hidden temporaries :func:`atomic_path` makes (a killed writer leaves one)."""
+
+
+def remove_leftovers(folder: str | Path) -> int:
+    """Delete the temporaries killed writers left in ``folder``; how many there were."""
+    leftovers = list(Path(folder).glob(TEMPORARY_GLOB))
+    for path in leftovers:
+        if path.is_dir():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+    return len(leftovers)
+
+
 def write_text(path: str | Path, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; returns the path."""
     with atomic_path(path) as tmp:

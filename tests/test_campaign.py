@@ -17,6 +17,7 @@ import pytest
 import yaml
 from PIL import Image
 
+from pushlab.atomic import TEMPORARY_GLOB
 from pushlab.campaign.config import CampaignError, ForceGrid, parse_config
 from pushlab.campaign.plan import make_plan
 from pushlab.campaign.run import run_campaign
@@ -168,7 +169,7 @@ def test_killed_campaign_resumes_with_every_trial_once(reference: Path, tmp_path
     for trial_id in failed["trial_id"]:
         assert len(list((out / "logs").glob(f"*_{trial_id}.mcap"))) == 1
         assert len(list((out / "logs").glob(f"*_{trial_id}.rrd"))) == 1
-    assert not list((out / "logs").glob(".part-*"))
+    assert not list((out / "logs").glob(TEMPORARY_GLOB))  # a killed worker's are removed
     assert len(list((out / "logs").glob("*.mcap"))) == len(failed)
 
 

@@ -17,7 +17,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from mcap.writer import Writer
 
-from pushlab.atomic import atomic_path, write_text
+from pushlab.atomic import TEMPORARY_GLOB, atomic_path, remove_leftovers, write_text
 from pushlab.campaign.config import parse_config
 from pushlab.model.params import variant_params
 from pushlab.search import bounds
@@ -346,3 +346,17 @@ def test_a_refinement_normalises_its_max_push_directions(tmp_path) -> None:
     path.write_text("strategy: single-step\ntable: t\ndomains: d\nfx_n: {start: 0, stop: 1, step: 1}\n"
                     "fy_n: {start: 0, stop: 1, step: 1}\nmaxpush_directions_deg: [0, 270, -540]\n")
     assert load_refine_config(path).maxpush_directions_deg == (0.0, -90.0, 180.0)
+
+
+def test_a_killed_writers_temporary_is_found_and_removed(tmp_path: Path) -> None:
+    """What a SIGKILLed writer leaves (its hidden temporary) is removed on resume; the
+    finished files beside it stay."""
+    with pytest.raises(RuntimeError), atomic_path(tmp_path / "trial.mcap") as tmp:
+        tmp.write_bytes(b"half")
+        left = tmp.with_name(tmp.name.replace(".trial.", ".other."))
+        left.write_bytes(b"half")  # as if its writer had been killed
+        raise RuntimeError("writer fails")
+    (tmp_path / "done.mcap").write_bytes(b"whole")
+    assert [p.name for p in tmp_path.glob(TEMPORARY_GLOB)] == [left.name]
+    assert remove_leftovers(tmp_path) == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["done.mcap"]

@@ -86,9 +86,8 @@ def test_the_push_delivers_force_times_duration(small) -> None:
     ep = small.episode
     assert ep.push_impulse_kgms == pytest.approx(5.0, abs=1e-9)
     assert small.record["delivered_impulse_kgms"] == pytest.approx(5.0, abs=1e-9)
-    on = np.flatnonzero(ep.push_force_n[:, 0] > 0)
-    period_s = ep.info.control_period_s
-    assert ep.time_s[on[0]] == pytest.approx(0.2) and ep.time_s[on[-1]] == pytest.approx(0.4 - period_s)
+    pushed = (ep.time_s > 0.2 - 1e-9) & (ep.time_s < 0.4 - 1e-9)
+    assert pushed.any() and np.array_equal(ep.push_force_n[:, 0] > 0, pushed)
 
 
 def test_com_velocity_at_push_end_is_close_to_impulse_over_mass(small) -> None:

@@ -46,7 +46,7 @@ from rich.progress import (
 )
 from rich.text import Text
 
-from pushlab.atomic import write_text
+from pushlab.atomic import remove_leftovers, write_text
 from pushlab.campaign.config import CampaignConfig, CampaignError, load_config
 from pushlab.campaign.plan import Plan, PlannedTrial, Search, make_plan, plan_order
 from pushlab.campaign.plots import write_plots
@@ -274,6 +274,8 @@ def run_campaign(config_path: str | Path | CampaignConfig, out_dir: str | Path,
     log_dir = out / "logs"
     if config.logging != "none":
         log_dir.mkdir(exist_ok=True)
+    if resume and log_dir.is_dir():
+        remove_leftovers(log_dir)  # a killed worker's half-written recording
     try:
         store = Store(out / JOURNAL)
     except InputError as e:
