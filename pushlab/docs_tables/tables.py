@@ -448,8 +448,25 @@ def control_rate(src: Sources) -> str:
                  [False, *[True] * len(directions)]) + _made_with(src, "table1", "control_rate_1khz")
 
 
+def envelope_mixed(src: Sources) -> str:
+    """``pushlab envelope --strategy mixed``: max and robust max push per direction."""
+    env = src.json("docs/figures/envelope_mixed.json")
+    rows = env["rows"]  # type: ignore[index]
+    body = [[_deg(r["direction_deg"]), _num(r["max_impulse_kgms"]), _num(r["robust_max_impulse_kgms"]),
+             f"{r['robust_max_impulse_per_mass_mps']:.2f}",
+             "-" if r["neighbour_ratio"] is None else f"{r['neighbour_ratio']:.2f}"] for r in rows]
+    low = min(rows, key=lambda r: r["robust_max_impulse_per_mass_mps"])
+    return table(["direction [°]", "max ΔP [kg m/s]", "robust ΔP [kg m/s]", "robust ΔP/M [m/s]",
+                  "of neighbours [ratio]"], body, [True] * 5) + caption(
+        f"Robust: every impulse on a {env['grid_kgms']:g} kg m/s grid below it recovers "  # type: ignore[index]
+        "(the left half-plane is the mirror); of neighbours: the robust max over the mean of "
+        f"its two neighbours'. Lowest: {low['robust_max_impulse_per_mass_mps']:.2f} m/s at "
+        f"{_deg(low['direction_deg'])}°. Made with `{env['command']}` "  # type: ignore[index]
+        "(`docs/figures/envelope_mixed.json`).")
+
+
 TABLES: dict[str, Callable[[Sources], str]] = {f.__name__: f for f in (
-    bench, control_rate,
+    bench, control_rate, envelope_mixed,
     table1, table1_paper, table1_bounds, compare_maxpush, compare, in_place, limits, sagittal_bound, domains,
     single_step_samples, double_step_samples, robustness, robustness_crossover, verify_mixed,
     paper_parameters, verdict, strategies, model_summary, model_joints, model_bodies, variants, ppo_policy)}
