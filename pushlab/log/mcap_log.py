@@ -82,8 +82,8 @@ _SIDES = obj(left=arr(STR), right=arr(STR))
 META_SCHEMA = obj(
     "pushlab.Meta",
     trial_id=STR, pushlab_version=STR, spec={"type": "object"}, in_place=BOOL,
-    required_steps=nullable(INT), unstable=BOOL, n_steps=INT, timestep_s=NUM, tf_rate_hz=NUM,
-    body_names=arr(STR),
+    required_steps=nullable(INT), unstable=BOOL, n_steps=INT, timestep_s=NUM,
+    control_period_s=NUM, tf_rate_hz=NUM, body_names=arr(STR),
     geom_names=arr(STR), joint_names=arr(STR), phases=arr(STR), foot_geoms=_SIDES,
     foot_bodies=obj(left=STR, right=STR), pelvis_body=STR, thorax_body=STR,
     standing_pelvis_z_m=NUM, total_mass_kg=NUM, gravity_mps2=NUM)
@@ -226,7 +226,8 @@ def _head_messages(result: TrialResult) -> list[Stamped]:
         "trial_id": spec.trial_id, "pushlab_version": pushlab.__version__,
         "spec": spec.to_dict(), "in_place": in_place, "required_steps": required_steps,
         "unstable": ep.unstable,
-        "n_steps": ep.n_steps, "timestep_s": info.timestep_s, "tf_rate_hz": TF_RATE_HZ,
+        "n_steps": ep.n_steps, "timestep_s": info.timestep_s,
+        "control_period_s": info.control_period_s, "tf_rate_hz": TF_RATE_HZ,
         "body_names": info.body_names, "geom_names": info.geom_names,
         "joint_names": info.joint_names, "phases": ep.phases,
         "foot_geoms": {side: [info.geom_names[g] for g in info.foot_geoms[s]]
