@@ -111,3 +111,15 @@ def test_planner_pose_puts_the_com_over_the_feet_with_straight_knees() -> None:
     assert min(knees) == 0.0 and max(knees) < 0.15
     hull = ConvexHull(np.array(corners))
     assert Delaunay(np.array(corners)[hull.vertices]).find_simplex(data.subtree_com[1][:2]) >= 0
+
+
+def test_a_graph_file_is_parsed_once_per_version(tmp_path: Path) -> None:
+    """Every stepping strategy loads its graphs: the same file gives the same (read-only)
+    graph, an edited one its new content."""
+    path = tmp_path / "g.yaml"
+    path.write_text("name: g\nstates:\n  - {name: a, until: {time_s: 0.1}}\n")
+    first = PoseControlGraph.load(path)
+    assert PoseControlGraph.load(path) is first
+    path.write_text("name: g\nstates:\n  - {name: b, until: {time_s: 0.25}}\n")
+    edited = PoseControlGraph.load(path)
+    assert list(edited.states) == ["b"] and edited.states["b"].until["time_s"] == 0.25

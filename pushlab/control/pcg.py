@@ -15,6 +15,7 @@ Graphs live in ``configs/pcg/*.yaml``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 from pushlab.model import names as N
@@ -87,7 +88,23 @@ class PoseControlGraph:
 
     @staticmethod
     def load(path: str | Path) -> PoseControlGraph:
-        return PoseControlGraph.from_dict(load_yaml(path, "pose control graph"))
+        """The graph of a YAML file, parsed once per process and version of the file (every
+        stepping strategy of every trial loads its graphs; they are read-only)."""
+        try:
+            stat = Path(path).stat()
+        except OSError:
+            return _parse(str(path))  # load_yaml says what is wrong with it
+        return _parse_version(str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size)
+
+
+def _parse(path: str) -> PoseControlGraph:
+    return PoseControlGraph.from_dict(load_yaml(path, "pose control graph"))
+
+
+@lru_cache(maxsize=32)
+def _parse_version(path: str, mtime_ns: int, size_bytes: int) -> PoseControlGraph:
+    """:func:`_parse`, cached by the file's path, modification time and size."""
+    return _parse(path)
 
 
 def _role_joint(role_name: str) -> tuple[str, str]:
