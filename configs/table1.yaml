@@ -5,4 +5,4 @@ strategy: mixed
 variant: nominal
 directions_deg: {forward: 0, sideways: -90, backward: 180}
 tol_kgms: 1.0
-grid_kgms: 5.0
+grid_kgms: 1.0

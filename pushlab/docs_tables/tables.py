@@ -75,12 +75,17 @@ def _push_label(r: dict) -> str:
 
 
 def table1(src: Sources) -> str:
-    """Table I beside the paper: the max push forward, sideways and backward."""
+    """Table I beside the paper: the robust max push forward, sideways and backward."""
+    mass_kg = src.output("model")["total_mass_kg"]
     rows = [[_push_label(r), f"{r['paper_max_impulse_kgms']:g}", f"{r['paper_max_impulse_per_mass_mps']:.2f}",
-             f"{r['max_impulse_kgms']:.2f}", f"{r['max_impulse_per_mass_mps']:.3f}"]
+             f"{r['robust_max_impulse_kgms']:.2f}", f"{r['robust_max_impulse_kgms'] / mass_kg:.3f}"]
             for r in _table1_rows(src)]
+    bisection = " / ".join(f"{r['max_impulse_kgms']:.2f}" for r in _table1_rows(src))
     return table(["push [deg]", "paper ΔP [kg m/s]", "paper ΔP/M [m/s]", "pushlab ΔP [kg m/s]",
-                  "pushlab ΔP/M [m/s]"], rows, [False, True, True, True, True]) + _made_with(src, "table1")
+                  "pushlab ΔP/M [m/s]"], rows, [False, True, True, True, True]) + caption(
+        f"pushlab: the robust max push, every impulse on a {_config_value('configs/table1.yaml', 'grid_kgms')(src)} "
+        f"kg m/s grid below it recovered (the bisection's max: {bisection} kg m/s). "
+        + _made_with(src, "table1").strip())
 
 
 def table1_paper(src: Sources) -> str:
@@ -88,7 +93,7 @@ def table1_paper(src: Sources) -> str:
     paper_rows = _constant("pushlab.search.table1.PAPER_ROWS")
     by_dir = {r["direction"]: r for r in _table1_rows(src)}
     rows = [[f"{d} ΔP [kg m/s]", *[f"{v[d]:g}" if d in v else "-" for _, _, v in paper_rows],
-             f"{by_dir[d]['max_impulse_kgms']:.2f}" if d in by_dir else "-"]
+             f"{by_dir[d]['robust_max_impulse_kgms']:.2f}" if d in by_dir else "-"]
             for d in ("forward", "sideways", "backward")]
     legend = "; ".join(f"{ref}: {controller}" for ref, controller, _ in paper_rows)
     return table(["push", *[ref for ref, _, _ in paper_rows], "pushlab `mixed`"], rows,
