@@ -74,7 +74,7 @@ def test_a_hand_edited_number_in_a_generated_block_is_stale(tmp_path):
     text = readme.read_text()
     start = text.index("<!-- table: table1 -->")
     body = text[start:text.index("<!-- /table -->", start)]
-    edited = body.replace(f"{Sources(ROOT).output('table1')[0]['max_impulse_per_mass_mps']:.3f}", "9.999", 1)
+    edited = body.replace(f"{Sources(ROOT).output('table1')[0]['robust_max_impulse_kgms']:.2f}", "99.99", 1)
     assert edited != body
     readme.write_text(text.replace(body, edited))
     assert any(s.startswith("README.md:") and "table 'table1'" in s for s in check(root))

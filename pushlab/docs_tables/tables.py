@@ -81,10 +81,11 @@ def table1(src: Sources) -> str:
              f"{r['robust_max_impulse_kgms']:.2f}", f"{r['robust_max_impulse_kgms'] / mass_kg:.3f}"]
             for r in _table1_rows(src)]
     bisection = " / ".join(f"{r['max_impulse_kgms']:.2f}" for r in _table1_rows(src))
+    grid = _config_value("configs/table1.yaml", "grid_kgms")(src)
     return table(["push [deg]", "paper ΔP [kg m/s]", "paper ΔP/M [m/s]", "pushlab ΔP [kg m/s]",
                   "pushlab ΔP/M [m/s]"], rows, [False, True, True, True, True]) + caption(
-        f"pushlab: the robust max push, every impulse on a {_config_value('configs/table1.yaml', 'grid_kgms')(src)} "
-        f"kg m/s grid below it recovered (the bisection's max: {bisection} kg m/s). "
+        f"pushlab: the robust max push, every impulse on a {grid} kg m/s grid below it "
+        f"recovered (the bisection's max: {bisection} kg m/s). "
         + _made_with(src, "table1").strip())
 
 
