@@ -309,12 +309,11 @@ class MultiStepStrategy(SteppingStrategy):
                 self._touchdown(state)
                 self._next(state)
             return
-        if self._phase == "damp" and speed < GAMMA_MPS:
-            self._start_upright(state)
-        if self._phase == "shift" and self._ready_to_lift(state):
-            self.swing = N.other_side(self.swing)
-            self.yaw = self.heading_rad
-            self._start_swing(state)
+        self._leave_double_support(state, speed)
+
+    def _next_heading_rad(self, state: SimState) -> float:
+        """The walk's heading: every swing holds it."""
+        return self.heading_rad
 
     def _next(self, state: SimState) -> None:
         """At a touchdown: another step, the closing step, or Phases 2 and 3 (module

@@ -288,12 +288,21 @@ class SteppingStrategy(StanceController):
         if self._phase == "damp" and self.steps_done < self.steps and (speed < GAMMA_MPS or self.catching):
             self._start_shift(state)
             return
-        if self._phase == "damp" and speed < GAMMA_MPS:
+        self._leave_double_support(state, speed)
+
+    def _leave_double_support(self, state: SimState, speed_mps: float) -> None:
+        """Phase 2's ends: Phase 3 once the CoM is slower than γ; after a shift, the next
+        swing, on the other leg, holding :meth:`_next_heading_rad`."""
+        if self._phase == "damp" and speed_mps < GAMMA_MPS:
             self._start_upright(state)
         if self._phase == "shift" and self._ready_to_lift(state):
             self.swing = N.other_side(self.swing)
-            self.yaw = pelvis_yaw(state)
+            self.yaw = self._next_heading_rad(state)
             self._start_swing(state)
+
+    def _next_heading_rad(self, state: SimState) -> float:
+        """The heading the next swing holds: the pelvis's now."""
+        return pelvis_yaw(state)
 
     def _late_catch(self, state: SimState) -> bool:
         """After a single step's touchdown, in Phase 2 or 3, until it fires: take a catch
